@@ -1,0 +1,288 @@
+//! One agent's inference-and-action step (paper Eq. 3a-3c and 4, MODEL.md §7.2 (a)-(d)).
+//!
+//! * state estimation: `X_f = σ(Σ_g ln A_g[o_g | …] + (ln B_f[u]) · X_f(t−1))` (Eq. 3a);
+//! * policy values: `G_π = Σ_τ Σ_g [ −ambiguity − risk ]` over the remaining horizon (Eq. 4);
+//! * precision: `N` fixed-point iterations of `γ = α / b`, `b ← λ b + (1−λ)(β − π·G)` (Eq. 3c);
+//! * policy posterior `π = σ(γ G)` (Eq. 3b) and the action marginal `P(u)`.
+
+use super::model::GenerativeModel;
+use super::options::{EfeTerms, LikelihoodConditioning, PolicyFilter, StatePrior};
+use crate::numeric::{dot, first_index_below_cumsum, ln_eps, softmax, softmax_in_place};
+
+/// Per-factor categorical beliefs (posterior marginals `X_f`).
+pub type Beliefs = Vec<Vec<f64>>;
+
+/// What the agent knows at step `t` (0-based) before deciding.
+#[derive(Debug, Clone, Copy)]
+pub struct StepInput<'a> {
+    /// Step index, 0-based (`t = 1` of the paper is 0).
+    pub t: usize,
+    /// Current observation of every modality (ignored at `t = 0`, as in the reference).
+    pub observations: &'a [usize],
+    /// The agent's private generative-process state (used by the reference conditioning).
+    pub process_state: &'a [usize],
+    /// Posterior of the previous step (required for `t > 0`).
+    pub previous: Option<&'a Beliefs>,
+    /// Executed (corrected) controls of the trial so far; the last one drives `ln B`.
+    pub history: &'a [usize],
+}
+
+/// Value of one policy: `g = −(risk + ambiguity)`; larger is better.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PolicyValue {
+    /// `G_π` (= −EFE).
+    pub g: f64,
+    /// Summed risk `Σ_τ Σ_g KL-like term Σ_o q (ln q − ln C)`.
+    pub risk: f64,
+    /// Summed expected ambiguity that entered `g` (zero in the risk-only variant).
+    pub ambiguity: f64,
+}
+
+/// Result of one step: everything the reference records (MODEL.md §7.1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decision {
+    /// Posterior marginals `X_f` at this step.
+    pub posterior: Beliefs,
+    /// Allowed policies (indices into the policy table, ascending).
+    pub allowed: Vec<usize>,
+    /// Value of every allowed policy, aligned with `allowed`.
+    pub values: Vec<PolicyValue>,
+    /// Policy posterior of the last precision iteration, aligned with `allowed`.
+    pub pi: Vec<f64>,
+    /// Precision `γ` after the last iteration.
+    pub precision: f64,
+    /// Precision after each iteration.
+    pub precision_trace: Vec<f64>,
+    /// Action marginal `P(u)` over all controls.
+    pub action_marginal: Vec<f64>,
+}
+
+impl Decision {
+    /// The control the reference takes for a uniform draw `r`: the first `u` with
+    /// `r < cumsum(P)[u]`, or the model's default when `P` has no mass there.
+    pub fn action_for_draw(&self, r: f64, default_action: usize) -> usize {
+        first_index_below_cumsum(&self.action_marginal, r).unwrap_or(default_action)
+    }
+}
+
+/// Reusable buffers of the policy evaluation (no allocation per node).
+#[derive(Debug, Default)]
+pub struct Workspace {
+    stack: Vec<Beliefs>,
+    cum_risk: Vec<f64>,
+    cum_amb: Vec<f64>,
+    q: Vec<Vec<f64>>,
+}
+
+/// Runs one full step: state estimation, policy values, precision, policy posterior and
+/// action marginal.
+pub fn decide(model: &GenerativeModel, input: &StepInput<'_>, ws: &mut Workspace) -> Decision {
+    let posterior = estimate_states(model, input);
+    let allowed = allowed_policies(model, input);
+    let values = evaluate_policies(model, &posterior, input.t, &allowed, ws);
+    let g: Vec<f64> = values.iter().map(|v| v.g).collect();
+    let (pi, precision, precision_trace) = precision_iterations(model, &g);
+    let mut action_marginal = vec![0.0; model.n_actions()];
+    if input.t < model.policies().horizon() {
+        for (&k, &p) in allowed.iter().zip(&pi) {
+            action_marginal[model.policies().action(k, input.t)] += p;
+        }
+    }
+    Decision { posterior, allowed, values, pi, precision, precision_trace, action_marginal }
+}
+
+/// Eq. 3a with the variant switches of MODEL.md §14.2.
+pub fn estimate_states(model: &GenerativeModel, input: &StepInput<'_>) -> Beliefs {
+    let sizes = model.factor_sizes();
+    let (previous, last) = match (input.previous, input.history.last()) {
+        (Some(p), Some(&a)) if input.t > 0 => (p, a),
+        _ => return model.ln_priors().iter().map(|d| softmax(d)).collect(),
+    };
+    let transitions = model.transitions();
+    let priors: Beliefs = (0..sizes.len())
+        .map(|f| {
+            let mut out = vec![0.0; sizes[f]];
+            match model.options.state_prior {
+                StatePrior::LnBTimesX => transitions[f].ln_prior(last, &previous[f], &mut out),
+                StatePrior::LnOfBx => {
+                    transitions[f].propagate(last, &previous[f], &mut out);
+                    out.iter_mut().for_each(|v| *v = ln_eps(*v));
+                }
+            }
+            out
+        })
+        .collect();
+    let predicted: Option<Beliefs> = match model.options.likelihood_conditioning {
+        LikelihoodConditioning::TrueProcessStates => None,
+        LikelihoodConditioning::PosteriorMeanField => Some(
+            (0..sizes.len())
+                .map(|f| {
+                    let mut out = vec![0.0; sizes[f]];
+                    transitions[f].propagate(last, &previous[f], &mut out);
+                    out
+                })
+                .collect(),
+        ),
+    };
+    let mut state = input.process_state.to_vec();
+    (0..sizes.len())
+        .map(|f| {
+            let mut v = priors[f].clone();
+            for (j, vj) in v.iter_mut().enumerate() {
+                state[f] = j;
+                *vj += match &predicted {
+                    None => log_likelihood_at(model, input.observations, &state),
+                    Some(x) => expected_log_likelihood(model, input.observations, x, f, j),
+                };
+            }
+            state[f] = input.process_state[f];
+            softmax_in_place(&mut v);
+            v
+        })
+        .collect()
+}
+
+/// `Σ_g ln A_g[o_g | state]`: the likelihood of the current observations at one state, also
+/// used by the dyad's exchange resampling (MODEL.md §8 step 3).
+pub fn log_likelihood_at(model: &GenerativeModel, observations: &[usize], state: &[usize]) -> f64 {
+    model
+        .likelihoods()
+        .iter()
+        .zip(observations)
+        .map(|(a, &o)| a.ln_prob(o, state))
+        .sum()
+}
+
+/// `Σ_{s_{−f}} Π_{f'≠f} x_f'(s_f') Σ_g ln A_g[o_g | s_f = j, s_{−f}]`.
+fn expected_log_likelihood(
+    model: &GenerativeModel,
+    observations: &[usize],
+    beliefs: &Beliefs,
+    f: usize,
+    j: usize,
+) -> f64 {
+    let sizes = model.factor_sizes();
+    let others: Vec<usize> = (0..sizes.len()).filter(|&i| i != f).collect();
+    let count: usize = others.iter().map(|&i| sizes[i]).product();
+    let mut state = vec![0; sizes.len()];
+    state[f] = j;
+    let mut total = 0.0;
+    for flat in 0..count {
+        let mut rest = flat;
+        let mut weight = 1.0;
+        for &i in others.iter().rev() {
+            state[i] = rest % sizes[i];
+            rest /= sizes[i];
+            weight *= beliefs[i][state[i]];
+        }
+        total += weight * log_likelihood_at(model, observations, &state);
+    }
+    total
+}
+
+/// Policies consistent with the executed controls (MODEL.md §7.3 item 1).
+pub fn allowed_policies(model: &GenerativeModel, input: &StepInput<'_>) -> Vec<usize> {
+    let table = model.policies();
+    let history = &input.history[..input.t.min(input.history.len())];
+    (0..table.len())
+        .filter(|&k| match (model.options.policy_filter, history.last()) {
+            (_, None) => true,
+            (PolicyFilter::LastActionOnly, Some(&a)) => table.action(k, history.len() - 1) == a,
+            (PolicyFilter::FullHistory, Some(_)) => {
+                history.iter().enumerate().all(|(tau, &a)| table.action(k, tau) == a)
+            }
+        })
+        .collect()
+}
+
+/// Eq. 4: the value of each listed policy from the current belief over the remaining
+/// `T − t` steps (transition first, then evaluation). Policies sharing a prefix of remaining
+/// controls share its computation.
+pub fn evaluate_policies(
+    model: &GenerativeModel,
+    posterior: &Beliefs,
+    t: usize,
+    policies: &[usize],
+    ws: &mut Workspace,
+) -> Vec<PolicyValue> {
+    let table = model.policies();
+    let depth_max = table.horizon().saturating_sub(t);
+    prepare_workspace(model, posterior, depth_max, ws);
+    let mut order: Vec<usize> = (0..policies.len()).collect();
+    order.sort_by(|&a, &b| table.sequence(policies[a])[t..].cmp(&table.sequence(policies[b])[t..]));
+    let mut values = vec![PolicyValue { g: 0.0, risk: 0.0, ambiguity: 0.0 }; policies.len()];
+    let mut previous: Option<&[usize]> = None;
+    for &i in &order {
+        let suffix = &table.sequence(policies[i])[t..];
+        let shared = previous.map_or(0, |p| p.iter().zip(suffix).take_while(|(a, b)| a == b).count());
+        for d in shared..depth_max {
+            let (done, rest) = ws.stack.split_at_mut(d + 1);
+            let (from, to) = (&done[d], &mut rest[0]);
+            for (f, b) in model.transitions().iter().enumerate() {
+                b.propagate(suffix[d], &from[f], &mut to[f]);
+            }
+            let (risk, amb) = node_terms(model, to, &mut ws.q);
+            ws.cum_risk[d + 1] = ws.cum_risk[d] + risk;
+            ws.cum_amb[d + 1] = ws.cum_amb[d] + amb;
+        }
+        let (risk, ambiguity) = (ws.cum_risk[depth_max], ws.cum_amb[depth_max]);
+        values[i] = PolicyValue { g: -(risk + ambiguity), risk, ambiguity };
+        previous = Some(suffix);
+    }
+    values
+}
+
+fn prepare_workspace(model: &GenerativeModel, posterior: &Beliefs, depth: usize, ws: &mut Workspace) {
+    let sizes = model.factor_sizes();
+    ws.stack.resize_with(depth + 1, Vec::new);
+    for level in ws.stack.iter_mut() {
+        level.resize_with(sizes.len(), Vec::new);
+        for (f, x) in level.iter_mut().enumerate() {
+            x.resize(sizes[f], 0.0);
+        }
+    }
+    for (f, x) in posterior.iter().enumerate() {
+        ws.stack[0][f].copy_from_slice(x);
+    }
+    ws.cum_risk.clear();
+    ws.cum_risk.resize(depth + 1, 0.0);
+    ws.cum_amb.clear();
+    ws.cum_amb.resize(depth + 1, 0.0);
+    ws.q.resize_with(model.likelihoods().len(), Vec::new);
+    for (q, a) in ws.q.iter_mut().zip(model.likelihoods()) {
+        q.resize(a.n_outcomes(), 0.0);
+    }
+}
+
+/// Risk and ambiguity of one predicted step, summed over modalities.
+fn node_terms(model: &GenerativeModel, beliefs: &Beliefs, q: &mut [Vec<f64>]) -> (f64, f64) {
+    let x: Vec<&[f64]> = beliefs.iter().map(Vec::as_slice).collect();
+    let mut risk = 0.0;
+    let mut ambiguity = 0.0;
+    for ((a, ln_c), qg) in model.likelihoods().iter().zip(model.ln_preferences()).zip(q.iter_mut()) {
+        let neg_entropy = a.predict(&x, qg);
+        if model.options.efe == EfeTerms::Full {
+            ambiguity -= neg_entropy;
+        }
+        risk += qg.iter().zip(ln_c).map(|(&qo, &c)| qo * (ln_eps(qo) - c)).sum::<f64>();
+    }
+    (risk, ambiguity)
+}
+
+/// Eq. 3b-3c: `N` precision iterations from `γ = 0`, `b = α`. Returns the policy posterior of
+/// the last iteration, the final precision and the precision after every iteration.
+pub fn precision_iterations(model: &GenerativeModel, g: &[f64]) -> (Vec<f64>, f64, Vec<f64>) {
+    let p = model.precision;
+    let mut w = 0.0;
+    let mut b = p.alpha;
+    let mut pi = Vec::new();
+    let mut trace = Vec::with_capacity(p.iterations);
+    for _ in 0..p.iterations {
+        pi = g.iter().map(|&gk| w * gk).collect();
+        softmax_in_place(&mut pi);
+        b = p.lambda * b + (1.0 - p.lambda) * (p.beta - dot(&pi, g));
+        w = p.alpha / b;
+        trace.push(w);
+    }
+    (pi, w, trace)
+}

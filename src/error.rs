@@ -1,0 +1,56 @@
+//! Typed errors of the library.
+
+use std::path::PathBuf;
+use thiserror::Error;
+
+/// A model could not be assembled from its parts.
+#[derive(Debug, Error)]
+pub enum ModelError {
+    /// The parts are inconsistent; the message says which.
+    #[error("invalid model: {0}")]
+    Invalid(String),
+}
+
+/// An experiment configuration could not be read or is invalid.
+#[derive(Debug, Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {source}")]
+    Read {
+        /// File path.
+        file: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The YAML is malformed, or has an unknown key or a value of the wrong type.
+    #[error("{file}: {message}")]
+    Parse {
+        /// File path.
+        file: PathBuf,
+        /// Parser message (names the key and position).
+        message: String,
+    },
+    /// A value parsed but is out of range or inconsistent.
+    #[error("{file}: `{key}` = {value}: {reason}")]
+    Invalid {
+        /// File path.
+        file: PathBuf,
+        /// Dotted key below `ros__parameters`.
+        key: String,
+        /// The offending value as written.
+        value: String,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+/// A simulation could not run.
+#[derive(Debug, Error)]
+pub enum SimError {
+    /// Model assembly failed.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// A forced draw source (trace replay) ran out or is inconsistent.
+    #[error("draw source: {0}")]
+    Draw(String),
+}

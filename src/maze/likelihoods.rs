@@ -1,0 +1,348 @@
+//! The joint maze's likelihoods A1..A4 (MODEL.md §4) as structured [`Likelihood`]s.
+//!
+//! Hidden factors are `[own position, context, other's position]`. Each mapping depends on only
+//! some factors, so the predicted outcome `q_g = Σ_s A_g[·|s] Π_f x_f` reduces to sums over
+//! 21, 441 or 4·441 entries instead of 1 764 joint states (MODEL.md §17.3). The sums are
+//! algebraically identical to the dense ones; tests compare them with [`DenseLikelihood`].
+//!
+//! [`DenseLikelihood`]: crate::engine::DenseLikelihood
+
+use crate::engine::Likelihood;
+use crate::numeric::{dot, ln_eps, P0};
+
+const OWN: usize = 0;
+const CTX: usize = 1;
+const OTHER: usize = 2;
+
+fn neg_entropy(col: &[f64]) -> f64 {
+    col.iter().map(|&a| a * ln_eps(a)).sum()
+}
+
+/// A1: the agent observes its own position, `A1[o|s] = δ(o, s)` plus leakage.
+#[derive(Debug, Clone)]
+pub struct OwnPosition {
+    on: f64,
+    off: f64,
+    ln_on: f64,
+    ln_off: f64,
+    h: f64,
+    n: usize,
+}
+
+impl OwnPosition {
+    /// For `n` locations.
+    pub fn new(n: usize) -> Self {
+        let z = (1.0 + P0) + (n as f64 - 1.0) * P0;
+        let (on, off) = ((1.0 + P0) / z, P0 / z);
+        let h = on * ln_eps(on) + (n as f64 - 1.0) * off * ln_eps(off);
+        Self { on, off, ln_on: ln_eps(on), ln_off: ln_eps(off), h, n }
+    }
+}
+
+impl Likelihood for OwnPosition {
+    fn n_outcomes(&self) -> usize {
+        self.n
+    }
+    fn prob(&self, o: usize, s: &[usize]) -> f64 {
+        if o == s[OWN] { self.on } else { self.off }
+    }
+    fn ln_prob(&self, o: usize, s: &[usize]) -> f64 {
+        if o == s[OWN] { self.ln_on } else { self.ln_off }
+    }
+    fn predict(&self, x: &[&[f64]], q: &mut [f64]) -> f64 {
+        let own_mass: f64 = x[OWN].iter().sum();
+        let rest = x[CTX].iter().sum::<f64>() * x[OTHER].iter().sum::<f64>();
+        for (qo, &xo) in q.iter_mut().zip(x[OWN]) {
+            *qo = (self.off * own_mass + (self.on - self.off) * xo) * rest;
+        }
+        self.h * own_mass * rest
+    }
+}
+
+/// How A2 spreads the probability of a wrong position (MODEL.md §4.2, §15 row 6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WrongMass {
+    /// `1 − val` on each wrong outcome (the code).
+    #[default]
+    PerOutcome,
+    /// `(1 − val)/(n − 1)` on each wrong outcome (the paper's reading).
+    Spread,
+}
+
+/// A2: the other's position, observed correctly with certainty `val(s, s')`; depends on the
+/// own and the other's position only.
+#[derive(Debug, Clone)]
+pub struct OtherPosition {
+    n: usize,
+    /// `right[s * n + s']`: probability of observing `s'` when the other is at `s'`.
+    right: Vec<f64>,
+    wrong: Vec<f64>,
+    ln_right: Vec<f64>,
+    ln_wrong: Vec<f64>,
+    h: Vec<f64>,
+}
+
+impl OtherPosition {
+    /// From `val[s][s']`.
+    pub fn new(val: &[Vec<f64>], mass: WrongMass) -> Self {
+        let n = val.len();
+        let cap = n * n;
+        let (mut right, mut wrong, mut h) =
+            (Vec::with_capacity(cap), Vec::with_capacity(cap), Vec::with_capacity(cap));
+        for row in val {
+            for &v in row {
+                let w_raw = match mass {
+                    WrongMass::PerOutcome => 1.0 - v,
+                    WrongMass::Spread => (1.0 - v) / (n as f64 - 1.0),
+                };
+                let z = (v + P0) + (n as f64 - 1.0) * (w_raw + P0);
+                let (r, w) = ((v + P0) / z, (w_raw + P0) / z);
+                right.push(r);
+                wrong.push(w);
+                h.push(r * ln_eps(r) + (n as f64 - 1.0) * w * ln_eps(w));
+            }
+        }
+        let ln_right = right.iter().map(|&v| ln_eps(v)).collect();
+        let ln_wrong = wrong.iter().map(|&v| ln_eps(v)).collect();
+        Self { n, right, wrong, ln_right, ln_wrong, h }
+    }
+}
+
+impl Likelihood for OtherPosition {
+    fn n_outcomes(&self) -> usize {
+        self.n
+    }
+    fn prob(&self, o: usize, s: &[usize]) -> f64 {
+        let i = s[OWN] * self.n + s[OTHER];
+        if o == s[OTHER] { self.right[i] } else { self.wrong[i] }
+    }
+    fn ln_prob(&self, o: usize, s: &[usize]) -> f64 {
+        let i = s[OWN] * self.n + s[OTHER];
+        if o == s[OTHER] { self.ln_right[i] } else { self.ln_wrong[i] }
+    }
+    fn predict(&self, x: &[&[f64]], q: &mut [f64]) -> f64 {
+        let n = self.n;
+        let ctx_mass: f64 = x[CTX].iter().sum();
+        // y[s'] = Σ_s x_own[s] wrong[s,s'], z[s'] = Σ_s x_own[s] right[s,s'], hh likewise.
+        let mut y = [0.0; 64];
+        let mut z = [0.0; 64];
+        let mut hh = [0.0; 64];
+        let (y, z, hh) = if n <= 64 {
+            (&mut y[..n], &mut z[..n], &mut hh[..n])
+        } else {
+            return self.predict_large(x, q);
+        };
+        for (s, &w) in x[OWN].iter().enumerate() {
+            let row = s * n..(s + 1) * n;
+            for (((yi, zi), hi), ((&wr, &ri), &he)) in y.iter_mut().zip(z.iter_mut()).zip(hh.iter_mut()).zip(
+                self.wrong[row.clone()].iter().zip(&self.right[row.clone()]).zip(&self.h[row]),
+            ) {
+                *yi += w * wr;
+                *zi += w * ri;
+                *hi += w * he;
+            }
+        }
+        let other = x[OTHER];
+        let base = dot(other, y);
+        for (o, qo) in q.iter_mut().enumerate() {
+            *qo = ctx_mass * (base + other[o] * (z[o] - y[o]));
+        }
+        ctx_mass * dot(other, hh)
+    }
+}
+
+impl OtherPosition {
+    fn predict_large(&self, x: &[&[f64]], q: &mut [f64]) -> f64 {
+        let n = self.n;
+        let ctx_mass: f64 = x[CTX].iter().sum();
+        let (mut y, mut z, mut hh) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for (s, &w) in x[OWN].iter().enumerate() {
+            for j in 0..n {
+                y[j] += w * self.wrong[s * n + j];
+                z[j] += w * self.right[s * n + j];
+                hh[j] += w * self.h[s * n + j];
+            }
+        }
+        let other = x[OTHER];
+        let base = dot(other, &y);
+        for (o, qo) in q.iter_mut().enumerate() {
+            *qo = ctx_mass * (base + other[o] * (z[o] - y[o]));
+        }
+        ctx_mass * dot(other, &hh)
+    }
+}
+
+/// A3: the joint-goal cue, a noisy identity over the contexts with hit probability κ_c(s, s')
+/// (MODEL.md §4.3), or uniform in the no-interactive-inference control.
+#[derive(Debug, Clone)]
+pub struct JointGoalCue {
+    n: usize,
+    n_ctx: usize,
+    uniform: bool,
+    /// `kappa[(c * n + s) * n + s']`, raw.
+    kappa: Vec<f64>,
+    /// Normalised hit and miss entries and their logs, same layout.
+    hit: Vec<f64>,
+    miss: Vec<f64>,
+    ln_hit: Vec<f64>,
+    ln_miss: Vec<f64>,
+    h: Vec<f64>,
+    /// `1 / Z` with `Z = 1 + K·p0`.
+    inv_z: f64,
+}
+
+impl JointGoalCue {
+    /// From `kappa[c][s][s']`; `uniform` makes every column 1/K (raw A3 ≡ 0).
+    pub fn new(kappa: &[Vec<Vec<f64>>], uniform: bool) -> Self {
+        let n_ctx = kappa.len();
+        let n = kappa.first().map_or(0, Vec::len);
+        let k_minus_1 = n_ctx as f64 - 1.0;
+        let mut flat = Vec::with_capacity(n_ctx * n * n);
+        let (mut hit, mut miss, mut h) = (Vec::new(), Vec::new(), Vec::new());
+        for table in kappa {
+            for row in table {
+                for &k in row {
+                    let (k_raw, m_raw) = if uniform { (0.0, 0.0) } else { (k, (1.0 - k) / k_minus_1) };
+                    let z = (k_raw + P0) + k_minus_1 * (m_raw + P0);
+                    let (a, b) = ((k_raw + P0) / z, (m_raw + P0) / z);
+                    flat.push(if uniform { 0.0 } else { k });
+                    hit.push(a);
+                    miss.push(b);
+                    h.push(a * ln_eps(a) + k_minus_1 * b * ln_eps(b));
+                }
+            }
+        }
+        let ln_hit = hit.iter().map(|&v| ln_eps(v)).collect();
+        let ln_miss = miss.iter().map(|&v| ln_eps(v)).collect();
+        let inv_z = 1.0 / (1.0 + n_ctx as f64 * P0);
+        Self { n, n_ctx, uniform, kappa: flat, hit, miss, ln_hit, ln_miss, h, inv_z }
+    }
+
+    fn index(&self, c: usize, s: usize, o: usize) -> usize {
+        (c * self.n + s) * self.n + o
+    }
+}
+
+impl Likelihood for JointGoalCue {
+    fn n_outcomes(&self) -> usize {
+        self.n_ctx
+    }
+    fn prob(&self, o: usize, s: &[usize]) -> f64 {
+        let i = self.index(s[CTX], s[OWN], s[OTHER]);
+        if o == s[CTX] { self.hit[i] } else { self.miss[i] }
+    }
+    fn ln_prob(&self, o: usize, s: &[usize]) -> f64 {
+        let i = self.index(s[CTX], s[OWN], s[OTHER]);
+        if o == s[CTX] { self.ln_hit[i] } else { self.ln_miss[i] }
+    }
+    fn predict(&self, x: &[&[f64]], q: &mut [f64]) -> f64 {
+        let (own, ctx, other) = (x[OWN], x[CTX], x[OTHER]);
+        let pos_mass = own.iter().sum::<f64>() * other.iter().sum::<f64>();
+        if self.uniform {
+            let ctx_mass: f64 = ctx.iter().sum();
+            q.iter_mut().for_each(|v| *v = self.hit[0] * ctx_mass * pos_mass);
+            return self.h[0] * ctx_mass * pos_mass;
+        }
+        let n = self.n;
+        let k_minus_1 = self.n_ctx as f64 - 1.0;
+        let mut base = 0.0;
+        let mut ambiguity = 0.0;
+        for (c, qc) in q.iter_mut().enumerate() {
+            // E[κ_c] and E[H_c] under the position marginals.
+            let mut expected_kappa = 0.0;
+            let mut expected_h = 0.0;
+            for (s, &w) in own.iter().enumerate() {
+                let row = (c * n + s) * n..(c * n + s + 1) * n;
+                expected_kappa += w * dot(&self.kappa[row.clone()], other);
+                expected_h += w * dot(&self.h[row], other);
+            }
+            let hit = (expected_kappa + P0 * pos_mass) * self.inv_z;
+            let miss = ((pos_mass - expected_kappa) / k_minus_1 + P0 * pos_mass) * self.inv_z;
+            base += ctx[c] * miss;
+            *qc = ctx[c] * (hit - miss);
+            ambiguity += ctx[c] * expected_h;
+        }
+        q.iter_mut().for_each(|v| *v += base);
+        ambiguity
+    }
+}
+
+/// Column kinds of A4 (rows lose, neutral, win).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// Row 1.
+    Lose = 0,
+    /// Row 2.
+    Neutral = 1,
+    /// Row 3.
+    Win = 2,
+}
+
+/// A4: the task outcome (MODEL.md §4.4): neutral off the goals, lose on a goal, win at a few
+/// listed (own, context, other) states.
+#[derive(Debug, Clone)]
+pub struct TaskOutcome {
+    cols: [[f64; 3]; 3],
+    ln_cols: [[f64; 3]; 3],
+    h: [f64; 3],
+    default_by_own: Vec<Outcome>,
+    wins: Vec<(usize, usize, usize)>,
+}
+
+impl TaskOutcome {
+    /// `default_by_own[s]` is the column of own position `s`; `wins` lists (own, context,
+    /// other) states whose column is "win".
+    pub fn new(default_by_own: Vec<Outcome>, wins: Vec<(usize, usize, usize)>) -> Self {
+        let mut cols = [[0.0; 3]; 3];
+        let mut ln_cols = [[0.0; 3]; 3];
+        let mut h = [0.0; 3];
+        for kind in 0..3 {
+            let raw: Vec<f64> = (0..3).map(|o| if o == kind { 1.0 } else { 0.0 }).collect();
+            let z: f64 = raw.iter().map(|v| v + P0).sum();
+            for o in 0..3 {
+                cols[kind][o] = (raw[o] + P0) / z;
+                ln_cols[kind][o] = ln_eps(cols[kind][o]);
+            }
+            h[kind] = neg_entropy(&cols[kind]);
+        }
+        Self { cols, ln_cols, h, default_by_own, wins }
+    }
+
+    fn kind(&self, s: &[usize]) -> usize {
+        if self.wins.iter().any(|&(a, c, b)| a == s[OWN] && c == s[CTX] && b == s[OTHER]) {
+            Outcome::Win as usize
+        } else {
+            self.default_by_own[s[OWN]] as usize
+        }
+    }
+}
+
+impl Likelihood for TaskOutcome {
+    fn n_outcomes(&self) -> usize {
+        3
+    }
+    fn prob(&self, o: usize, s: &[usize]) -> f64 {
+        self.cols[self.kind(s)][o]
+    }
+    fn ln_prob(&self, o: usize, s: &[usize]) -> f64 {
+        self.ln_cols[self.kind(s)][o]
+    }
+    fn predict(&self, x: &[&[f64]], q: &mut [f64]) -> f64 {
+        let rest = x[CTX].iter().sum::<f64>() * x[OTHER].iter().sum::<f64>();
+        let mut by_kind = [0.0; 3];
+        for (s, &w) in x[OWN].iter().enumerate() {
+            by_kind[self.default_by_own[s] as usize] += w;
+        }
+        let mut weights = by_kind.map(|m| m * rest);
+        for &(s, c, o) in &self.wins {
+            let w = x[OWN][s] * x[CTX][c] * x[OTHER][o];
+            weights[self.default_by_own[s] as usize] -= w;
+            weights[Outcome::Win as usize] += w;
+        }
+        for (o, qo) in q.iter_mut().enumerate() {
+            *qo = (0..3).map(|k| weights[k] * self.cols[k][o]).sum();
+        }
+        (0..3).map(|k| weights[k] * self.h[k]).sum()
+    }
+}

@@ -1,0 +1,192 @@
+//! The dyad's plan library (MODEL.md §6.1): the paper's 25 joint plans, or plans from config,
+//! and the authors' strategy classes.
+
+use super::grid::{Cell, Grid, Move};
+use super::roles::JointAction;
+use crate::engine::PolicyTable;
+use crate::error::ModelError;
+
+/// Which agent of the dyad.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Seat {
+    /// Agent 1, the white agent (the leader in Sim 2).
+    White,
+    /// Agent 2, the grey agent.
+    Grey,
+}
+
+impl Seat {
+    /// Both seats in agent order.
+    pub const BOTH: [Seat; 2] = [Seat::White, Seat::Grey];
+    /// 0-based agent index.
+    pub const fn index(self) -> usize {
+        match self {
+            Seat::White => 0,
+            Seat::Grey => 1,
+        }
+    }
+    /// The partner.
+    pub const fn other(self) -> Seat {
+        match self {
+            Seat::White => Seat::Grey,
+            Seat::Grey => Seat::White,
+        }
+    }
+    /// Lower-case name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Seat::White => "white",
+            Seat::Grey => "grey",
+        }
+    }
+}
+
+/// One joint plan of the dyad: both agents' move sequences (identity based, not own/other).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DyadPlan {
+    /// Stable number (the paper's original policy number for the built-in library).
+    pub id: u16,
+    /// White agent's moves, one per step.
+    pub white: Vec<Move>,
+    /// Grey agent's moves, one per step.
+    pub grey: Vec<Move>,
+}
+
+impl DyadPlan {
+    /// The moves of `seat`.
+    pub fn moves(&self, seat: Seat) -> &[Move] {
+        match seat {
+            Seat::White => &self.white,
+            Seat::Grey => &self.grey,
+        }
+    }
+
+    /// Joint action at step `t` from `seat`'s point of view.
+    pub fn joint(&self, seat: Seat, t: usize) -> JointAction {
+        JointAction { own: self.moves(seat)[t], other: self.moves(seat.other())[t] }
+    }
+}
+
+/// The columns of the code's `V1` (agent 1's joint actions, 1-based), MODEL.md §6.1.
+const PAPER_V1: [[u8; 9]; 25] = [
+    [1, 1, 14, 14, 7, 25, 25, 25, 25],
+    [7, 7, 14, 14, 1, 25, 25, 25, 25],
+    [11, 11, 4, 24, 22, 25, 25, 25, 25],
+    [12, 12, 9, 24, 21, 25, 25, 25, 25],
+    [14, 14, 1, 25, 25, 25, 25, 25, 25],
+    [14, 14, 2, 25, 25, 25, 25, 25, 25],
+    [14, 14, 6, 25, 25, 25, 25, 25, 25],
+    [14, 14, 7, 25, 25, 25, 25, 25, 25],
+    [22, 22, 14, 14, 6, 25, 25, 25, 25],
+    [12, 12, 24, 24, 6, 25, 25, 25, 25],
+    [9, 9, 15, 15, 2, 25, 25, 25, 25],
+    [10, 10, 14, 14, 2, 25, 25, 25, 25],
+    [21, 21, 14, 14, 2, 25, 25, 25, 25],
+    [11, 11, 24, 24, 2, 25, 25, 25, 25],
+    [4, 4, 15, 15, 6, 25, 25, 25, 25],
+    [5, 5, 14, 14, 6, 25, 25, 25, 25],
+    [6, 6, 14, 14, 2, 25, 25, 25, 25],
+    [2, 2, 14, 14, 6, 25, 25, 25, 25],
+    [12, 12, 24, 24, 1, 25, 25, 25, 25],
+    [11, 11, 24, 24, 7, 25, 25, 25, 25],
+    [4, 4, 11, 15, 10, 25, 25, 25, 25],
+    [9, 9, 12, 15, 5, 25, 25, 25, 25],
+    [9, 9, 15, 15, 1, 25, 25, 25, 25],
+    [4, 4, 15, 15, 7, 25, 25, 25, 25],
+    [25, 25, 25, 25, 25, 25, 25, 25, 25],
+];
+
+/// The paper's 25 plans with horizon 9, numbered 1-25 as in MODEL.md §6.1.
+pub fn paper_plans() -> Vec<DyadPlan> {
+    PAPER_V1
+        .iter()
+        .enumerate()
+        .map(|(k, col)| {
+            let joint: Vec<JointAction> = col
+                .iter()
+                .map(|&u| JointAction::from_index(usize::from(u) - 1).unwrap_or(JointAction::WAIT))
+                .collect();
+            DyadPlan {
+                id: k as u16 + 1,
+                white: joint.iter().map(|j| j.own).collect(),
+                grey: joint.iter().map(|j| j.other).collect(),
+            }
+        })
+        .collect()
+}
+
+/// Parses a plan written as `WHITE/GREY` move letters (e.g. `UULLD/UURRD`), padded with waits
+/// to `horizon`.
+pub fn parse_plan(id: u16, text: &str, horizon: usize) -> Result<DyadPlan, String> {
+    let (w, g) = text.split_once('/').ok_or_else(|| format!("plan {text:?}: expected WHITE/GREY"))?;
+    let parse = |s: &str| -> Result<Vec<Move>, String> {
+        let mut moves = s
+            .chars()
+            .map(|c| Move::from_letter(c).ok_or_else(|| format!("plan {text:?}: unknown move '{c}'")))
+            .collect::<Result<Vec<_>, _>>()?;
+        if moves.len() > horizon {
+            return Err(format!("plan {text:?} has {} moves, the horizon is {horizon}", moves.len()));
+        }
+        moves.resize(horizon, Move::Wait);
+        Ok(moves)
+    };
+    Ok(DyadPlan { id, white: parse(w)?, grey: parse(g)? })
+}
+
+/// The engine's policy table for `seat` (own move first in every joint action).
+pub fn policy_table(plans: &[DyadPlan], seat: Seat) -> Result<PolicyTable, ModelError> {
+    let actions = plans
+        .iter()
+        .map(|p| (0..p.white.len()).map(|t| p.joint(seat, t).index()).collect())
+        .collect();
+    PolicyTable::new(actions, plans.iter().map(|p| p.id).collect(), super::roles::N_JOINT)
+}
+
+/// The authors' strategy class of a plan for one agent (`P_INDEX`, MODEL.md §6.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PlanClass {
+    /// Perimeter path avoiding the corridor ("social epistemic").
+    Long,
+    /// Through the corridor without waiting ("pragmatic").
+    Short,
+    /// Waits first, then through the corridor.
+    WaitsThenMiddle,
+    /// Through the corridor with waits in between.
+    MiddleThenWaits,
+    /// Never moves.
+    Waits,
+}
+
+/// Classifies `moves` from `start` against the corridor cells.
+pub fn plan_class(grid: &Grid, start: Cell, moves: &[Move], corridor: &[Cell]) -> PlanClass {
+    let last_move = moves.iter().rposition(|&m| m != Move::Wait);
+    let Some(last_move) = last_move else { return PlanClass::Waits };
+    let mut cell = start;
+    let mut visits_corridor = corridor.contains(&cell);
+    for &m in moves {
+        cell = grid.step(cell, m);
+        visits_corridor |= corridor.contains(&cell);
+    }
+    if !visits_corridor {
+        return PlanClass::Long;
+    }
+    let first_move = moves.iter().position(|&m| m != Move::Wait).unwrap_or(0);
+    if first_move > 0 {
+        PlanClass::WaitsThenMiddle
+    } else if moves[..last_move].contains(&Move::Wait) {
+        PlanClass::MiddleThenWaits
+    } else {
+        PlanClass::Short
+    }
+}
+
+/// The cells visited by `moves` from `start`, start included.
+pub fn path(grid: &Grid, start: Cell, moves: &[Move]) -> Vec<Cell> {
+    let mut cells = vec![start];
+    let mut cell = start;
+    for &m in moves {
+        cell = grid.step(cell, m);
+        cells.push(cell);
+    }
+    cells
+}

@@ -1,0 +1,105 @@
+//! Numerical conventions shared by every layer (MODEL.md §0).
+//!
+//! Every A, B, C and D gets `P0` added before normalisation, and every logarithm is taken as
+//! `ln(x + LN_EPS)`. Several decisions of the reference hinge on the resulting −16-nat penalties,
+//! so these constants are not tunable.
+
+/// `p0 = exp(-16)`, added to every raw likelihood, transition, preference and prior entry.
+pub const P0: f64 = 1.125_351_747_192_591_e-7;
+/// Added inside every logarithm.
+pub const LN_EPS: f64 = 1e-16;
+
+/// `ln(x + 1e-16)`.
+#[inline]
+pub fn ln_eps(x: f64) -> f64 {
+    (x + LN_EPS).ln()
+}
+
+/// `(x + p0) / Σ (x + p0)`, summed in index order like the reference.
+pub fn normalise_with_p0(raw: &[f64]) -> Vec<f64> {
+    let z: f64 = raw.iter().map(|v| v + P0).sum();
+    raw.iter().map(|v| (v + P0) / z).collect()
+}
+
+/// `exp(v - max v) / Σ exp(v - max v)`; empty in, empty out.
+pub fn softmax(v: &[f64]) -> Vec<f64> {
+    let mut out = v.to_vec();
+    softmax_in_place(&mut out);
+    out
+}
+
+/// In-place variant of [`softmax`].
+pub fn softmax_in_place(v: &mut [f64]) {
+    let max = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !max.is_finite() {
+        return;
+    }
+    let mut z = 0.0;
+    for x in v.iter_mut() {
+        *x = (*x - max).exp();
+        z += *x;
+    }
+    for x in v.iter_mut() {
+        *x /= z;
+    }
+}
+
+/// The reference's categorical draw: the first index `i` with `r < Σ_{j≤i} p_j`, or `None`
+/// when the cumulative mass never exceeds `r` (e.g. an all-zero vector).
+pub fn first_index_below_cumsum(p: &[f64], r: f64) -> Option<usize> {
+    let mut acc = 0.0;
+    for (i, &pi) in p.iter().enumerate() {
+        acc += pi;
+        if r < acc {
+            return Some(i);
+        }
+    }
+    None
+}
+
+/// Shannon entropy in bits, with `0 log 0 = 0`.
+pub fn entropy_bits(p: &[f64]) -> f64 {
+    -p.iter().filter(|&&x| x > 0.0).map(|&x| x * x.log2()).sum::<f64>()
+}
+
+/// `KL(p ‖ q) = Σ p ln(p / q)` in nats, with `0 ln 0 = 0` (MODEL.md M4); infinite when `q`
+/// lacks mass that `p` has.
+pub fn kl_divergence(p: &[f64], q: &[f64]) -> f64 {
+    p.iter()
+        .zip(q)
+        .filter(|(&a, _)| a > 0.0)
+        .map(|(&a, &b)| a * (a / b).ln())
+        .sum()
+}
+
+/// Dot product.
+#[inline]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn p0_is_exp_minus_16() {
+        assert!((P0 - (-16f64).exp()).abs() < 1e-22);
+    }
+
+    #[test]
+    fn categorical_draw_follows_the_reference_rule() {
+        let p = [0.2, 0.0, 0.5, 0.3];
+        assert_eq!(first_index_below_cumsum(&p, 0.0), Some(0));
+        assert_eq!(first_index_below_cumsum(&p, 0.2), Some(2));
+        assert_eq!(first_index_below_cumsum(&p, 0.99), Some(3));
+        assert_eq!(first_index_below_cumsum(&[0.0; 3], 0.5), None);
+    }
+
+    #[test]
+    fn kl_of_identical_is_zero_and_entropy_of_fair_coin_is_one_bit() {
+        assert_eq!(kl_divergence(&[0.5, 0.5], &[0.5, 0.5]), 0.0);
+        assert!((entropy_bits(&[0.5, 0.5]) - 1.0).abs() < 1e-15);
+        assert!((entropy_bits(&[0.7, 0.3]) - 0.881_290_899).abs() < 1e-9);
+    }
+}
