@@ -3,3 +3,5 @@ pub mod error;
 pub mod numeric;
 pub mod engine;
 pub mod maze;
+pub mod dyad;
+pub mod trace;

@@ -188,7 +188,7 @@ pub fn build_agent_model(
     if build.build_belief.len() != N_CONTEXTS || build.prior_belief.len() != N_CONTEXTS {
         return Err(ModelError::Invalid("context beliefs need 4 entries".into()));
     }
-    let sal = salience::tables(
+    let mut sal = salience::tables(
         &maze.grid,
         maze.red,
         maze.blue,
@@ -196,6 +196,10 @@ pub fn build_agent_model(
         build.goal,
         variant.a3_own_salience,
     );
+    if variant.a3 == CueKind::Uniform {
+        // Raw A3 is all zeros in the control (`NoClue`); report the map the model uses.
+        sal.kappa.iter_mut().flatten().flatten().for_each(|k| *k = 0.0);
+    }
     let likelihoods: Vec<Box<dyn Likelihood>> = vec![
         Box::new(OwnPosition::new(n)),
         Box::new(OtherPosition::new(&sal.val, variant.a2_wrong_mass)),

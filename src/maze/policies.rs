@@ -7,7 +7,8 @@ use crate::engine::PolicyTable;
 use crate::error::ModelError;
 
 /// Which agent of the dyad.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Seat {
     /// Agent 1, the white agent (the leader in Sim 2).
     White,

@@ -1,0 +1,95 @@
+//! A validated experiment: the maze, both agents, the variant and the run schedule
+//! (MODEL.md §9, §11). Config files parse into this type (see `config`).
+
+use super::belief_update::BetweenTrialParams;
+use crate::engine::PrecisionParams;
+use crate::maze::{Cell, DyadPlan, Goal, Maze, ModelVariant, Role, Seat};
+use serde::Serialize;
+
+/// One agent's fixed set-up.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AgentSetup {
+    /// Leader or follower.
+    pub role: Role,
+    /// Start cell.
+    #[serde(serialize_with = "serialize_cell")]
+    pub start: Cell,
+    /// Precision prior.
+    pub precision: PrecisionParams,
+    /// Context belief at trial 1 (`d2`), BB, BR, RB, RR.
+    pub initial_belief: [f64; 4],
+}
+
+/// What a change of mind sets the belief to (MODEL.md §9.4).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NewBelief {
+    /// One-hot on the shared goal the agent currently does not favour (ties favour blue).
+    Opposite,
+    /// A fixed vector.
+    Fixed([f64; 4]),
+}
+
+/// A scheduled change of mind, applied before the trial's model build.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ChangeOfMind {
+    /// 1-based trial.
+    pub trial: usize,
+    /// Whose belief.
+    pub seat: Seat,
+    /// The new belief.
+    pub belief: NewBelief,
+}
+
+/// A complete experiment.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Experiment {
+    /// Short name (e.g. `sim1_leaderless`).
+    pub name: String,
+    /// Maze.
+    #[serde(skip)]
+    pub maze: Maze,
+    /// Plan library, shared by both agents.
+    #[serde(skip)]
+    pub plans: Vec<DyadPlan>,
+    /// Agents in seat order (white, grey).
+    pub agents: [AgentSetup; 2],
+    /// The leader's goal (required when an agent leads).
+    pub joint_goal: Option<Goal>,
+    /// Variant switches.
+    pub variant: ModelVariant,
+    /// Trials per run.
+    pub trials: usize,
+    /// Rebuild A, C and the follower goal samples every this many trials (1, 1 + k, …).
+    pub rebuild_every: usize,
+    /// Between-trial rule.
+    pub between_trials: BetweenTrialParams,
+    /// Changes of mind.
+    pub changes_of_mind: Vec<ChangeOfMind>,
+}
+
+fn serialize_cell<S: serde::Serializer>(c: &Cell, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_u64(c.number() as u64)
+}
+
+impl Experiment {
+    /// The setup of one seat.
+    pub fn agent(&self, seat: Seat) -> &AgentSetup {
+        &self.agents[seat.index()]
+    }
+
+    /// Planning horizon `T`.
+    pub fn horizon(&self) -> usize {
+        self.plans.first().map_or(0, |p| p.white.len())
+    }
+
+    /// The goal a leader pursues; followers get theirs by sampling.
+    pub fn leader_goal(&self) -> Goal {
+        self.joint_goal.unwrap_or(Goal::Red)
+    }
+
+    /// A trial on which models are rebuilt by schedule (1-based).
+    pub fn is_scheduled_rebuild(&self, trial: usize) -> bool {
+        (trial - 1) % self.rebuild_every.max(1) == 0
+    }
+}
