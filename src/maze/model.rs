@@ -53,9 +53,26 @@ pub struct ModelVariant {
     pub a3: CueKind,
     /// See [`CueOwnSalience`].
     pub a3_own_salience: CueOwnSalience,
-    /// Engine switches.
-    #[serde(flatten)]
-    pub engine: EngineOptions,
+    /// See [`crate::engine::EfeTerms`].
+    pub efe: crate::engine::EfeTerms,
+    /// See [`crate::engine::StatePrior`].
+    pub state_prior: crate::engine::StatePrior,
+    /// See [`crate::engine::LikelihoodConditioning`].
+    pub likelihood_conditioning: crate::engine::LikelihoodConditioning,
+    /// See [`crate::engine::PolicyFilter`].
+    pub policy_filter: crate::engine::PolicyFilter,
+}
+
+impl ModelVariant {
+    /// The switches that live in the engine.
+    pub fn engine(&self) -> EngineOptions {
+        EngineOptions {
+            state_prior: self.state_prior,
+            likelihood_conditioning: self.likelihood_conditioning,
+            policy_filter: self.policy_filter,
+            efe: self.efe,
+        }
+    }
 }
 
 /// The environment shared by both agents.
@@ -233,7 +250,7 @@ pub fn build_agent_model(
         n_actions: N_JOINT,
         default_action: super::roles::JointAction::WAIT.index(),
         precision: build.precision,
-        options: variant.engine,
+        options: variant.engine(),
     })?;
     Ok(AgentModel {
         model,

@@ -106,7 +106,7 @@ pub fn experiment_from_trace(trace: &Trace) -> Result<Experiment, String> {
         variant.a3 = CueKind::Uniform;
     }
     if trace.modality == "KL" {
-        variant.engine.efe = EfeTerms::RiskOnly;
+        variant.efe = EfeTerms::RiskOnly;
     }
     Ok(Experiment {
         name: format!("trace_{}", trace.experiment),

@@ -1,0 +1,50 @@
+//! Subcommands of the research CLI.
+
+mod plot_cmd;
+mod policy_values;
+mod replay_trace;
+mod simulate;
+mod summarize;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Interactive inference (Maisto, Donnarumma, Pezzulo): exact engine and paper reproduction.
+#[derive(Debug, Parser)]
+#[command(name = "interactive_inference", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a seeded batch of an experiment and write trials.csv, manifest.json (and steps.jsonl).
+    Simulate(simulate::Args),
+    /// Per-trial series of a batch directory (summary.csv and a table).
+    Summarize {
+        /// Directory written by `simulate`.
+        dir: PathBuf,
+    },
+    /// Policy values at trial 1, step 1 (Fig. S1 / S5), or the leader's signalling sweep (Fig. 7B).
+    PolicyValues(policy_values::Args),
+    /// Replay a golden trace of the authors' code with its draws forced and compare everything.
+    ReplayTrace {
+        /// Trace file (format: shared/fixtures/README.md).
+        file: PathBuf,
+    },
+    /// SVG and PNG figures of a batch directory in the style of the paper.
+    Plot(plot_cmd::Args),
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Simulate(a) => simulate::run(a),
+        Command::Summarize { dir } => summarize::run(&dir),
+        Command::PolicyValues(a) => policy_values::run(a),
+        Command::ReplayTrace { file } => replay_trace::run(&file),
+        Command::Plot(a) => plot_cmd::run(a),
+    }
+}

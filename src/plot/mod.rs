@@ -1,0 +1,109 @@
+//! Figures of a batch directory in the style of the paper (Fig. 3-7, S1-S7), as SVG and PNG,
+//! drawn with plotters. Inputs are the files `simulate` writes; nothing is recomputed.
+
+mod figures;
+
+use crate::output::trials_csv;
+use crate::summary::{run_summaries, summarize, RunSummary, TrialRow, TrialSummary};
+use anyhow::Context as _;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// Font bundled with the crate (DejaVu Sans, Bitstream Vera licence, `assets/fonts`).
+static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+
+/// One policy's first-step value, from `first_step_values.csv`.
+#[derive(Debug, Clone)]
+pub struct PolicyBar {
+    /// `white` or `grey`.
+    pub agent: String,
+    /// Original policy number.
+    pub policy: u16,
+    /// Plan class name.
+    pub class: String,
+    /// G.
+    pub g: f64,
+}
+
+/// Everything the figures read.
+#[derive(Debug, Clone)]
+pub struct PlotData {
+    /// Experiment name (title).
+    pub name: String,
+    /// Rows of trials.csv.
+    pub rows: Vec<TrialRow>,
+    /// Per-trial series.
+    pub trials: Vec<TrialSummary>,
+    /// Per-run statistics.
+    pub runs: Vec<RunSummary>,
+    /// First-step policy values (may be empty).
+    pub bars: Vec<PolicyBar>,
+}
+
+fn register_font() -> anyhow::Result<()> {
+    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+        .map_err(|_| anyhow::anyhow!("the bundled font could not be loaded"))
+}
+
+/// Reads a batch directory.
+pub fn load(dir: &Path) -> anyhow::Result<PlotData> {
+    let path = dir.join("trials.csv");
+    let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let rows = trials_csv::parse(&text, &path.display().to_string()).map_err(anyhow::Error::msg)?;
+    let name = std::fs::read_to_string(dir.join("manifest.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| v["config"]["experiment"].as_str().map(str::to_string))
+        .unwrap_or_else(|| dir.display().to_string());
+    let mut bars = Vec::new();
+    if let Ok(t) = std::fs::read_to_string(dir.join("first_step_values.csv")) {
+        for (i, line) in t.lines().enumerate().skip(1) {
+            let c: Vec<&str> = line.split(',').collect();
+            let parsed = (c.len() >= 4).then(|| (c[1].parse::<u16>(), c[3].parse::<f64>()));
+            match parsed {
+                Some((Ok(policy), Ok(g))) => {
+                    bars.push(PolicyBar { agent: c[0].to_string(), policy, class: c[2].to_string(), g })
+                }
+                _ => anyhow::bail!("first_step_values.csv line {}: malformed: {line:?}", i + 1),
+            }
+        }
+    }
+    Ok(PlotData { name, trials: summarize(&rows), runs: run_summaries(&rows), rows, bars })
+}
+
+/// Writes every figure as `NAME.svg` and `NAME.png` into `out`; returns the files written.
+pub fn plot_dir(dir: &Path, out: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let data = load(dir)?;
+    register_font()?;
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let mut written = Vec::new();
+    macro_rules! both {
+        ($name:expr, $w:expr, $h:expr, $f:path) => {{
+            let svg = out.join(format!("{}.svg", $name));
+            {
+                let root = SVGBackend::new(&svg, ($w, $h)).into_drawing_area();
+                $f(&root, &data).map_err(|e| anyhow::anyhow!("{}: {e}", svg.display()))?;
+                root.present().map_err(|e| anyhow::anyhow!("{}: {e}", svg.display()))?;
+            }
+            let png = out.join(format!("{}.png", $name));
+            {
+                let root = BitMapBackend::new(&png, ($w, $h)).into_drawing_area();
+                $f(&root, &data).map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+                root.present().map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+            }
+            written.push(svg);
+            written.push(png);
+        }};
+    }
+    both!("beliefs", 1000, 760, figures::beliefs);
+    both!("outcomes", 1000, 420, figures::outcomes);
+    both!("kl", 1000, 420, figures::kl);
+    both!("strategies", 1000, 420, figures::strategies);
+    both!("success_histogram", 800, 420, figures::success_histogram);
+    both!("outcome_grid", 1000, 600, figures::outcome_grid);
+    both!("epistemic_vs_pragmatic", 1000, 420, figures::epistemic_vs_pragmatic);
+    if !data.bars.is_empty() {
+        both!("policy_values", 1000, 760, figures::policy_values);
+    }
+    Ok(written)
+}
