@@ -88,8 +88,8 @@ pub struct SweepRow {
     pub posterior_long: f64,
     /// Best long G.
     pub best_long_g: f64,
-    /// Best corridor (pragmatic) G.
-    pub best_pragmatic_g: f64,
+    /// Best short (pragmatic, straight through the corridor) G.
+    pub best_short_g: f64,
     /// Best plan overall (id).
     pub best_plan: u16,
     /// Precision.
@@ -125,7 +125,7 @@ pub fn signalling_sweep(exp: &Experiment, seat: Seat, grid: &[f64]) -> Result<Ve
                 softmax_long: 0.0,
                 posterior_long: 0.0,
                 best_long_g: f64::NEG_INFINITY,
-                best_pragmatic_g: f64::NEG_INFINITY,
+                best_short_g: f64::NEG_INFINITY,
                 best_plan: 0,
                 precision: d.precision,
             };
@@ -137,8 +137,8 @@ pub fn signalling_sweep(exp: &Experiment, seat: Seat, grid: &[f64]) -> Result<Ve
                         row.posterior_long += d.pi[i];
                         row.best_long_g = row.best_long_g.max(g[i]);
                     }
-                    PlanClass::Waits => {}
-                    _ => row.best_pragmatic_g = row.best_pragmatic_g.max(g[i]),
+                    PlanClass::Short => row.best_short_g = row.best_short_g.max(g[i]),
+                    _ => {}
                 }
                 if g[i] > best {
                     best = g[i];

@@ -44,8 +44,8 @@ pub struct AgentMetrics {
     pub first_p_long: f64,
     /// First-step best G among long plans (M7), if any is allowed.
     pub best_long_g: Option<f64>,
-    /// First-step best G among corridor plans.
-    pub best_pragmatic_g: Option<f64>,
+    /// First-step best G among short plans (straight through the corridor).
+    pub best_short_g: Option<f64>,
     /// Context posterior at step 2, if the trial had one.
     pub posterior_step2: Option<Vec<f64>>,
 }
@@ -104,7 +104,7 @@ pub fn trial_metrics(exp: &Experiment, run: usize, record: &TrialRecord, classes
         prior.iter_mut().zip(&record.agents[i].prior_belief).for_each(|(d, s)| *d = *s);
         let first = steps.first().map(|s| &s.decision);
         let mut p_long = 0.0;
-        let (mut best_long, mut best_prag): (Option<f64>, Option<f64>) = (None, None);
+        let (mut best_long, mut best_short): (Option<f64>, Option<f64>) = (None, None);
         if let Some(d) = first {
             for ((&k, &pi), v) in d.allowed.iter().zip(&d.pi).zip(&d.values) {
                 match classes[i][k] {
@@ -112,8 +112,8 @@ pub fn trial_metrics(exp: &Experiment, run: usize, record: &TrialRecord, classes
                         p_long += pi;
                         best_long = Some(best_long.map_or(v.g, |b| b.max(v.g)));
                     }
-                    PlanClass::Waits => {}
-                    _ => best_prag = Some(best_prag.map_or(v.g, |b| b.max(v.g))),
+                    PlanClass::Short => best_short = Some(best_short.map_or(v.g, |b| b.max(v.g))),
+                    _ => {}
                 }
             }
         }
@@ -126,7 +126,7 @@ pub fn trial_metrics(exp: &Experiment, run: usize, record: &TrialRecord, classes
             prior,
             first_p_long: p_long,
             best_long_g: best_long,
-            best_pragmatic_g: best_prag,
+            best_short_g: best_short,
             posterior_step2: steps.get(1).map(|s| s.decision.posterior[factor::CONTEXT].clone()),
         }
     });

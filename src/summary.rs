@@ -60,7 +60,7 @@ pub struct TrialSummary {
     /// White's best long G at t = 1: mean and std over runs.
     pub white_best_long_g: (f64, f64),
     /// White's best pragmatic G at t = 1: mean and std over runs.
-    pub white_best_pragmatic_g: (f64, f64),
+    pub white_best_short_g: (f64, f64),
 }
 
 fn mean(v: &[f64]) -> f64 {
@@ -134,7 +134,7 @@ pub fn summarize(rows: &[TrialRow]) -> Vec<TrialSummary> {
                 entropy: [0, 1].map(|i| mean(&col(&|r| r.entropy[i]))),
                 p_long: [0, 1].map(|i| mean(&col(&|r| r.p_long[i]))),
                 white_best_long_g: (mean(&long_g), std(&long_g)),
-                white_best_pragmatic_g: (mean(&prag_g), std(&prag_g)),
+                white_best_short_g: (mean(&prag_g), std(&prag_g)),
             })
         })
         .collect()

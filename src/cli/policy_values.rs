@@ -38,17 +38,17 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if a.sweep {
         let rows = signalling_sweep(exp, seat, &SWEEP_GRID)?;
         if a.csv {
-            println!("a,entropy_bits,softmax_long,posterior_long,best_long_g,best_pragmatic_g,best_plan,precision");
+            println!("a,entropy_bits,softmax_long,posterior_long,best_long_g,best_short_g,best_plan,precision");
         } else {
-            println!("{:>5} {:>8} {:>12} {:>10} {:>12} {:>12} {:>5} {:>8}", "a", "H(bits)", "softmax_long", "P(long)", "best_long_G", "best_prag_G", "best", "W");
+            println!("{:>5} {:>8} {:>12} {:>10} {:>12} {:>12} {:>5} {:>8}", "a", "H(bits)", "softmax_long", "P(long)", "best_long_G", "best_short_G", "best", "W");
         }
         for r in rows {
             if a.csv {
-                println!("{},{},{},{},{},{},{},{}", r.a, r.entropy_bits, r.softmax_long, r.posterior_long, r.best_long_g, r.best_pragmatic_g, r.best_plan, r.precision);
+                println!("{},{},{},{},{},{},{},{}", r.a, r.entropy_bits, r.softmax_long, r.posterior_long, r.best_long_g, r.best_short_g, r.best_plan, r.precision);
             } else {
                 println!(
                     "{:>5} {:>8.3} {:>12.5} {:>10.4} {:>12.3} {:>12.3} {:>5} {:>8.4}",
-                    r.a, r.entropy_bits, r.softmax_long, r.posterior_long, r.best_long_g, r.best_pragmatic_g, r.best_plan, r.precision
+                    r.a, r.entropy_bits, r.softmax_long, r.posterior_long, r.best_long_g, r.best_short_g, r.best_plan, r.precision
                 );
             }
         }

@@ -9,7 +9,7 @@ pub fn csv(summaries: &[TrialSummary]) -> String {
         "trial,runs,success,red,blue,fail,white_long,grey_long,white_perimeter,grey_perimeter,\
 kl_mean,kl_trimmed_mean,kl_trimmed_band,white_b1,white_b2,white_b3,white_b4,grey_b1,grey_b2,grey_b3,grey_b4,\
 white_entropy,grey_entropy,white_p_long,grey_p_long,white_best_long_g_mean,white_best_long_g_std,\
-white_best_pragmatic_g_mean,white_best_pragmatic_g_std\n",
+white_best_short_g_mean,white_best_short_g_std\n",
     );
     for t in summaries {
         let _ = write!(
@@ -27,7 +27,7 @@ white_best_pragmatic_g_mean,white_best_pragmatic_g_std\n",
             s,
             ",{},{},{},{},{},{},{},{}",
             t.entropy[0], t.entropy[1], t.p_long[0], t.p_long[1], t.white_best_long_g.0,
-            t.white_best_long_g.1, t.white_best_pragmatic_g.0, t.white_best_pragmatic_g.1
+            t.white_best_long_g.1, t.white_best_short_g.0, t.white_best_short_g.1
         );
     }
     s

@@ -10,8 +10,8 @@ pub const HEADER: &[&str] = &[
     "white_perimeter", "grey_perimeter", "white_goal", "grey_goal", "kl_step2", "kl_prior",
     "white_b1", "white_b2", "white_b3", "white_b4", "white_entropy",
     "grey_b1", "grey_b2", "grey_b3", "grey_b4", "grey_entropy",
-    "white_p_long", "grey_p_long", "white_best_long_g", "white_best_pragmatic_g",
-    "grey_best_long_g", "grey_best_pragmatic_g",
+    "white_p_long", "grey_p_long", "white_best_long_g", "white_best_short_g",
+    "grey_best_long_g", "grey_best_short_g",
 ];
 
 /// The header line with newline.
@@ -48,7 +48,7 @@ pub fn row_line(m: &TrialMetrics) -> String {
     }
     let _ = write!(s, ",{},{}", w.first_p_long, g.first_p_long);
     for a in [w, g] {
-        let _ = write!(s, ",{},{}", opt(a.best_long_g), opt(a.best_pragmatic_g));
+        let _ = write!(s, ",{},{}", opt(a.best_long_g), opt(a.best_short_g));
     }
     s.push('\n');
     s
@@ -115,7 +115,7 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<TrialRow>, String> {
             prior: [prior("white")?, prior("grey")?],
             entropy: [num("white_entropy")?, num("grey_entropy")?],
             p_long: [num("white_p_long")?, num("grey_p_long")?],
-            white_best: [opt_num("white_best_long_g")?, opt_num("white_best_pragmatic_g")?],
+            white_best: [opt_num("white_best_long_g")?, opt_num("white_best_short_g")?],
         });
     }
     Ok(rows)

@@ -195,7 +195,7 @@ pub fn epistemic_vs_pragmatic<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>,
         .trials
         .iter()
         .flat_map(|t| {
-            let (a, b) = (t.white_best_long_g, t.white_best_pragmatic_g);
+            let (a, b) = (t.white_best_long_g, t.white_best_short_g);
             [a.0 - a.1, a.0 + a.1, b.0 - b.1, b.0 + b.1]
         })
         .filter(|v| v.is_finite())
@@ -214,7 +214,7 @@ pub fn epistemic_vs_pragmatic<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>,
             .trials
             .iter()
             .map(|t| {
-                let v = if long { t.white_best_long_g } else { t.white_best_pragmatic_g };
+                let v = if long { t.white_best_long_g } else { t.white_best_short_g };
                 (t.trial as f64, v.0, v.1)
             })
             .filter(|p| p.1.is_finite())
