@@ -1,0 +1,90 @@
+//! Configs: the shipped ones parse to the reference set-up; bad input gets an error naming the
+//! file, key and value.
+
+mod common;
+
+use interactive_inference::config::{load, parse};
+use interactive_inference::maze::Role;
+use std::path::Path;
+
+#[test]
+fn shipped_configs_parse_to_the_experiments_of_model_md_11() {
+    for (file, white, goal, runs, trials) in [
+        ("sim1_leaderless.yaml", Role::Follower, None, 100, 30),
+        ("sim1_no_interactive_inference.yaml", Role::Follower, None, 100, 30),
+        ("sim2_leader_red.yaml", Role::Leader, Some("red"), 100, 30),
+        ("sim2_leader_blue.yaml", Role::Leader, Some("blue"), 100, 30),
+        ("sim2_no_epistemic.yaml", Role::Leader, Some("red"), 100, 30),
+        ("sim1_changes_of_mind.yaml", Role::Follower, None, 1, 100),
+    ] {
+        let cfg = load(&common::config(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let e = &cfg.experiment;
+        assert_eq!(e.agents[0].role, white, "{file}");
+        assert_eq!(e.agents[1].role, Role::Follower, "{file}");
+        assert_eq!(e.joint_goal.map(|g| g.name()), goal, "{file}");
+        assert_eq!((cfg.raw.runs, e.trials), (runs, trials), "{file}");
+        assert_eq!((e.agents[0].precision.alpha, e.agents[1].precision.alpha), (64.0, 128.0));
+        assert_eq!((e.agents[0].start.number(), e.agents[1].start.number()), (19, 3));
+        assert_eq!(cfg.node, "/**");
+    }
+    let com = load(&common::config("sim1_changes_of_mind.yaml")).unwrap();
+    let trials: Vec<usize> = com.experiment.changes_of_mind.iter().map(|c| c.trial).collect();
+    assert_eq!(trials, vec![21, 41, 61, 81]);
+}
+
+fn sim1_text() -> String {
+    std::fs::read_to_string(common::config("sim1_leaderless.yaml")).unwrap()
+}
+
+fn err(text: &str) -> String {
+    parse(Path::new("my_experiment.yaml"), text).unwrap_err().to_string()
+}
+
+#[test]
+fn unknown_keys_are_rejected_with_file_and_key() {
+    let e = err(&sim1_text().replace("    seed: 100", "    seed: 100\n    sede: 3"));
+    assert!(e.contains("my_experiment.yaml") && e.contains("sede"), "{e}");
+    let e = err(&sim1_text().replace("      alpha: 64.0", "      alpha: 64.0\n      gamma: 1.0"));
+    assert!(e.contains("gamma"), "{e}");
+    let e = err(&sim1_text().replace("      efe: full", "      efe: fulll"));
+    assert!(e.contains("fulll") && e.contains("risk_only"), "{e}");
+}
+
+#[test]
+fn bad_values_name_file_key_and_value() {
+    let e = err(&sim1_text().replace("      alpha: 64.0", "      alpha: -3.0"));
+    assert!(e.contains("my_experiment.yaml") && e.contains("white.alpha") && e.contains("-3"), "{e}");
+    let e = err(&sim1_text().replace("      start: 3", "      start: 22"));
+    assert!(e.contains("grey.start") && e.contains("22") && e.contains("1..21"), "{e}");
+    let e = err(&sim1_text().replace("    runs: 100", "    runs: many"));
+    assert!(e.contains("my_experiment.yaml") && e.contains("runs"), "{e}");
+    let e = err(&sim1_text().replace("      role: follower\n      start: 19", "      role: leader\n      start: 19"));
+    assert!(e.contains("white.role") && e.contains("joint_goal"), "{e}");
+    let e = err(&sim1_text().replace("\".#.#.\", \".....\", \".#.#.\"", "\".#.#.\", \"..x..\", \".#.#.\""));
+    assert!(e.contains("maze.rows") && e.contains("'x'"), "{e}");
+    let e = err("/**:\n  ros__parameters:\n    experiment: x\n");
+    assert!(e.contains("white"), "{e}");
+    let e = err(&format!("{}\n{}", sim1_text(), sim1_text().replace("/**:", "other_node:")));
+    assert!(e.contains("exactly one node section"), "{e}");
+}
+
+#[test]
+fn other_grids_and_plans_are_accepted() {
+    let text = sim1_text()
+        .replace("rows: [\".....\", \".#.#.\", \".....\", \".#.#.\", \".....\"]", "rows: [\"...\", \"...\", \"...\"]")
+        .replace("red_goal: 10", "red_goal: 4")
+        .replace("blue_goal: 12", "blue_goal: 6")
+        .replace("corridor: [7, 11, 15]", "corridor: [5]")
+        .replace("start: 19", "start: 8")
+        .replace("start: 3", "start: 2")
+        .replace("horizon: 9", "horizon: 4")
+        .replace("plans: [\"paper\"]", "plans: [\"L/R\", \"R/L\", \"LU/RU\", \"W/W\"]");
+    let cfg = parse(Path::new("small.yaml"), &text).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(cfg.experiment.maze.grid.n_cells(), 9);
+    assert_eq!(cfg.experiment.plans.len(), 4);
+    let mut draws = interactive_inference::dyad::SeededDraws::new(1, 1);
+    let mut exp = cfg.experiment;
+    exp.trials = 4;
+    let records = interactive_inference::dyad::run_trials(&exp, &mut draws).unwrap();
+    assert_eq!(records.len(), 4);
+}

@@ -1,0 +1,135 @@
+//! Property tests of the engine: normalisation, non-negative divergences, G = −(risk +
+//! ambiguity), structured sums equal dense ones, determinism under a seed.
+
+use interactive_inference::dyad::{belief_update, run_trials, SeededDraws};
+use interactive_inference::engine::{decide, DenseLikelihood, Likelihood, PrecisionParams, StepInput, Workspace};
+use interactive_inference::maze::{build_agent_model, paper_plans, AgentBuild, AgentModel, Goal, Maze, ModelVariant, Role, Seat};
+use interactive_inference::numeric::kl_divergence;
+use proptest::prelude::*;
+
+fn normalised(v: Vec<f64>) -> Vec<f64> {
+    let s: f64 = v.iter().sum();
+    v.into_iter().map(|x| x / s).collect()
+}
+
+fn dist(n: usize) -> impl Strategy<Value = Vec<f64>> {
+    prop::collection::vec(0.001f64..1.0, n).prop_map(normalised)
+}
+
+fn model(role: Role, goal: Goal, belief: &[f64; 4], variant: ModelVariant) -> AgentModel {
+    let maze = Maze::paper();
+    let plans = paper_plans();
+    build_agent_model(
+        &maze,
+        &AgentBuild {
+            seat: Seat::White,
+            role,
+            goal,
+            build_belief: belief,
+            prior_belief: belief,
+            own_start: maze.grid.cell(19).unwrap(),
+            other_start: maze.grid.cell(3).unwrap(),
+            precision: PrecisionParams::reference(64.0),
+            plans: &plans,
+        },
+        &variant,
+    )
+    .unwrap()
+}
+
+fn dense_copy(a: &dyn Likelihood) -> DenseLikelihood {
+    let n_o = a.n_outcomes();
+    let mut t = vec![0.0; n_o * 21 * 4 * 21];
+    for o in 0..n_o {
+        for s1 in 0..21 {
+            for c in 0..4 {
+                for s3 in 0..21 {
+                    t[o * 1764 + (s1 * 4 + c) * 21 + s3] = a.prob(o, &[s1, c, s3]);
+                }
+            }
+        }
+    }
+    DenseLikelihood::from_normalised(n_o, &[21, 4, 21], t)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn structured_predictions_equal_dense_sums(x1 in dist(21), x2 in dist(4), x3 in dist(21), m in 0.3f64..1.0, leader in any::<bool>()) {
+        let belief = [m, 0.0, 0.0, 1.0 - m];
+        let role = if leader { Role::Leader } else { Role::Follower };
+        let built = model(role, Goal::Blue, &belief, ModelVariant::default());
+        let x: [&[f64]; 3] = [&x1, &x2, &x3];
+        for a in built.model.likelihoods() {
+            let dense = dense_copy(a.as_ref());
+            let mut q = vec![0.0; a.n_outcomes()];
+            let mut qd = q.clone();
+            let h = a.predict(&x, &mut q);
+            let hd = dense.predict(&x, &mut qd);
+            prop_assert!((h - hd).abs() <= 1e-12 * hd.abs().max(1.0));
+            for (a, b) in q.iter().zip(&qd) {
+                prop_assert!((a - b).abs() <= 1e-14);
+            }
+            prop_assert!((q.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn decisions_are_normalised_and_values_split(x1 in dist(21), x2 in dist(4), x3 in dist(21), t in 1usize..9, u in 0usize..25, m in 0.3f64..0.8) {
+        let belief = [m, 0.0, 0.0, 1.0 - m];
+        let built = model(Role::Follower, Goal::Red, &belief, ModelVariant::default());
+        let prev = vec![x1, x2, x3];
+        let history = vec![u; t];
+        let input = StepInput { t, observations: &[10, 4, 3, 1], process_state: &[10, 3, 4], previous: Some(&prev), history: &history };
+        let d = decide(&built.model, &input, &mut Workspace::default());
+        for x in &d.posterior {
+            prop_assert!((x.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+            prop_assert!(x.iter().all(|v| v.is_finite() && *v >= 0.0));
+        }
+        let total_p: f64 = d.action_marginal.iter().sum();
+        if d.allowed.is_empty() {
+            prop_assert_eq!(total_p, 0.0);
+        } else {
+            prop_assert!((d.pi.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+            prop_assert!((total_p - 1.0).abs() < 1e-12);
+        }
+        prop_assert!(d.precision > 0.0 && d.precision.is_finite());
+        for v in &d.values {
+            prop_assert!((v.risk + v.ambiguity + v.g).abs() <= 1e-9 * v.g.abs().max(1.0));
+            prop_assert!(v.ambiguity >= 0.0 && v.g <= 1e-9);
+        }
+    }
+
+    #[test]
+    fn kl_is_non_negative_and_zero_on_equal(p in dist(4), q in dist(4)) {
+        prop_assert!(kl_divergence(&p, &q) >= -1e-15);
+        prop_assert!(kl_divergence(&p, &p).abs() < 1e-15);
+    }
+
+    #[test]
+    fn between_trial_beliefs_stay_admissible_and_capped(b in 0.0f64..1.0, x in dist(4), success in 0u8..3, r in 0.0f64..1.0, leader in any::<bool>()) {
+        let (role, belief) = if leader { (Role::Leader, vec![0.0, 0.0, b, 1.0 - b]) } else { (Role::Follower, vec![b, 0.0, 0.0, 1.0 - b]) };
+        let reached = match success { 0 => None, 1 => Some(Goal::Red), _ => Some(Goal::Blue) };
+        let view = belief_update::AgentOutcomeView { role, goal: Goal::Red, belief: &belief, last_posterior: &x };
+        let e = belief_update::update_belief(&Default::default(), &view, reached, Some(r));
+        prop_assert!((e.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        prop_assert!(e.iter().all(|v| *v <= 0.7 + 1e-12 && *v >= 0.0));
+        let ok = belief_update::admissible(role, Goal::Red);
+        prop_assert!(e.iter().zip(ok).all(|(v, a)| a || *v == 0.0));
+    }
+
+    #[test]
+    fn a_seed_determines_the_run(seed in any::<u64>(), run in 1u64..1000) {
+        let cfg = interactive_inference::config::load(&std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("config/sim2_leader_red.yaml")).unwrap();
+        let mut exp = cfg.experiment;
+        exp.trials = 3;
+        let a = run_trials(&exp, &mut SeededDraws::new(seed, run)).unwrap();
+        let b = run_trials(&exp, &mut SeededDraws::new(seed, run)).unwrap();
+        for (x, y) in a.iter().zip(&b) {
+            prop_assert_eq!(&x.play.steps[0], &y.play.steps[0]);
+            prop_assert_eq!(&x.play.steps[1], &y.play.steps[1]);
+            prop_assert_eq!(&x.agents[0].next_belief, &y.agents[0].next_belief);
+        }
+    }
+}
