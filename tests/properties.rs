@@ -133,3 +133,37 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+
+    /// The shared-prefix, per-factor-summary evaluation equals the direct transcription of
+    /// MODEL.md §7.2(b) for every variant that changes the likelihoods or the EFE terms.
+    #[test]
+    fn fast_policy_values_equal_the_plain_transcription(
+        x1 in dist(21), x2 in dist(4), x3 in dist(21), t in 0usize..9, m in 0.3f64..1.0,
+        variant_ix in 0usize..5, leader in any::<bool>(), subset in prop::collection::vec(any::<bool>(), 25),
+    ) {
+        use interactive_inference::engine::efe::{evaluate_policies, evaluate_policies_plain};
+        use interactive_inference::engine::EfeTerms;
+        use interactive_inference::maze::{salience::CueOwnSalience, CueKind};
+        let mut variant = ModelVariant::default();
+        match variant_ix {
+            1 => variant.a3 = CueKind::Uniform,
+            2 => variant.efe = EfeTerms::RiskOnly,
+            3 => variant.a3_own_salience = CueOwnSalience::Unsharpened,
+            4 => variant.a2_wrong_mass = interactive_inference::maze::likelihoods::WrongMass::Spread,
+            _ => {}
+        }
+        let role = if leader { Role::Leader } else { Role::Follower };
+        let built = model(role, Goal::Red, &[0.0, 0.0, 1.0 - m, m], variant);
+        let posterior = vec![x1, x2, x3];
+        let policies: Vec<usize> = (0..25).filter(|&k| subset[k]).collect();
+        let fast = evaluate_policies(&built.model, &posterior, t, &policies, &mut Workspace::default());
+        let plain = evaluate_policies_plain(&built.model, &posterior, t, &policies);
+        for (a, b) in fast.iter().zip(&plain) {
+            prop_assert!((a.g - b.g).abs() <= 1e-10 * b.g.abs().max(1.0), "{} vs {}", a.g, b.g);
+            prop_assert!((a.ambiguity - b.ambiguity).abs() <= 1e-10 * b.ambiguity.abs().max(1.0));
+        }
+    }
+}

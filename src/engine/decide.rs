@@ -6,7 +6,9 @@
 //! * policy posterior `π = σ(γ G)` (Eq. 3b) and the action marginal `P(u)`.
 
 use super::model::GenerativeModel;
-use super::options::{EfeTerms, LikelihoodConditioning, PolicyFilter, StatePrior};
+use super::options::{LikelihoodConditioning, PolicyFilter, StatePrior};
+use super::efe::evaluate_policies;
+pub use super::efe::Workspace;
 use crate::numeric::{dot, first_index_below_cumsum, ln_eps, softmax, softmax_in_place};
 
 /// Per-factor categorical beliefs (posterior marginals `X_f`).
@@ -63,15 +65,6 @@ impl Decision {
     pub fn action_for_draw(&self, r: f64, default_action: usize) -> usize {
         first_index_below_cumsum(&self.action_marginal, r).unwrap_or(default_action)
     }
-}
-
-/// Reusable buffers of the policy evaluation (no allocation per node).
-#[derive(Debug, Default)]
-pub struct Workspace {
-    stack: Vec<Beliefs>,
-    cum_risk: Vec<f64>,
-    cum_amb: Vec<f64>,
-    q: Vec<Vec<f64>>,
 }
 
 /// Runs one full step: state estimation, policy values, precision, policy posterior and
@@ -193,80 +186,6 @@ pub fn allowed_policies(model: &GenerativeModel, input: &StepInput<'_>) -> Vec<u
             }
         })
         .collect()
-}
-
-/// Eq. 4: the value of each listed policy from the current belief over the remaining
-/// `T − t` steps (transition first, then evaluation). Policies sharing a prefix of remaining
-/// controls share its computation.
-pub fn evaluate_policies(
-    model: &GenerativeModel,
-    posterior: &Beliefs,
-    t: usize,
-    policies: &[usize],
-    ws: &mut Workspace,
-) -> Vec<PolicyValue> {
-    let table = model.policies();
-    let depth_max = table.horizon().saturating_sub(t);
-    prepare_workspace(model, posterior, depth_max, ws);
-    let mut order: Vec<usize> = (0..policies.len()).collect();
-    order.sort_by(|&a, &b| table.sequence(policies[a])[t..].cmp(&table.sequence(policies[b])[t..]));
-    let mut values = vec![PolicyValue { g: 0.0, risk: 0.0, ambiguity: 0.0 }; policies.len()];
-    let mut previous: Option<&[usize]> = None;
-    for &i in &order {
-        let suffix = &table.sequence(policies[i])[t..];
-        let shared = previous.map_or(0, |p| p.iter().zip(suffix).take_while(|(a, b)| a == b).count());
-        for d in shared..depth_max {
-            let (done, rest) = ws.stack.split_at_mut(d + 1);
-            let (from, to) = (&done[d], &mut rest[0]);
-            for (f, b) in model.transitions().iter().enumerate() {
-                b.propagate(suffix[d], &from[f], &mut to[f]);
-            }
-            let (risk, amb) = node_terms(model, to, &mut ws.q);
-            ws.cum_risk[d + 1] = ws.cum_risk[d] + risk;
-            ws.cum_amb[d + 1] = ws.cum_amb[d] + amb;
-        }
-        let (risk, ambiguity) = (ws.cum_risk[depth_max], ws.cum_amb[depth_max]);
-        values[i] = PolicyValue { g: -(risk + ambiguity), risk, ambiguity };
-        previous = Some(suffix);
-    }
-    values
-}
-
-fn prepare_workspace(model: &GenerativeModel, posterior: &Beliefs, depth: usize, ws: &mut Workspace) {
-    let sizes = model.factor_sizes();
-    ws.stack.resize_with(depth + 1, Vec::new);
-    for level in ws.stack.iter_mut() {
-        level.resize_with(sizes.len(), Vec::new);
-        for (f, x) in level.iter_mut().enumerate() {
-            x.resize(sizes[f], 0.0);
-        }
-    }
-    for (f, x) in posterior.iter().enumerate() {
-        ws.stack[0][f].copy_from_slice(x);
-    }
-    ws.cum_risk.clear();
-    ws.cum_risk.resize(depth + 1, 0.0);
-    ws.cum_amb.clear();
-    ws.cum_amb.resize(depth + 1, 0.0);
-    ws.q.resize_with(model.likelihoods().len(), Vec::new);
-    for (q, a) in ws.q.iter_mut().zip(model.likelihoods()) {
-        q.resize(a.n_outcomes(), 0.0);
-    }
-}
-
-/// Risk and ambiguity of one predicted step, summed over modalities.
-fn node_terms(model: &GenerativeModel, beliefs: &Beliefs, q: &mut [Vec<f64>]) -> (f64, f64) {
-    let x: Vec<&[f64]> = beliefs.iter().map(Vec::as_slice).collect();
-    let mut risk = 0.0;
-    let mut ambiguity = 0.0;
-    for ((a, ln_c), qg) in model.likelihoods().iter().zip(model.ln_preferences()).zip(q.iter_mut()) {
-        let neg_entropy = a.predict(&x, qg);
-        if model.options.efe == EfeTerms::Full {
-            ambiguity -= neg_entropy;
-        }
-        risk += qg.iter().zip(ln_c).map(|(&qo, &c)| qo * (ln_eps(qo) - c)).sum::<f64>();
-    }
-    (risk, ambiguity)
 }
 
 /// Eq. 3b-3c: `N` precision iterations from `γ = 0`, `b = α`. Returns the policy posterior of

@@ -32,6 +32,36 @@ pub trait Likelihood: Send + Sync + Debug {
             *slot = self.prob(o, state);
         }
     }
+
+    /// Length of the summary this likelihood keeps of one factor's belief (0: none). The
+    /// engine computes it once per distinct predicted belief of that factor and hands it to
+    /// [`Likelihood::expected_terms`], so work that depends on one factor only is shared by
+    /// every policy that predicts the same belief for it.
+    fn summary_len(&self, _factor: usize) -> usize {
+        0
+    }
+
+    /// Whether the summary of `factor` is a linear map of its belief (then the engine may
+    /// update it in O(len) under a control that leaves the factor in place).
+    fn summary_is_linear(&self, _factor: usize) -> bool {
+        true
+    }
+
+    /// Writes the summary of belief `x` of `factor` (`out.len() == summary_len(factor)`).
+    fn summarise(&self, _factor: usize, _x: &[f64], _out: &mut [f64]) {}
+
+    /// The risk `Σ_o q (ln(q + 1e-16) − ln C)` and the negative ambiguity of the predicted
+    /// outcome, from the beliefs and their summaries (empty slices where none). `q` is scratch
+    /// of length `n_outcomes`.
+    fn expected_terms(&self, beliefs: &[&[f64]], _summaries: &[&[f64]], ln_c: &[f64], q: &mut [f64]) -> (f64, f64) {
+        let neg_entropy = self.predict(beliefs, q);
+        (risk_of(q, ln_c), neg_entropy)
+    }
+}
+
+/// `Σ_o q (ln(q + 1e-16) − ln C)`.
+pub fn risk_of(q: &[f64], ln_c: &[f64]) -> f64 {
+    q.iter().zip(ln_c).map(|(&qo, &c)| qo * (ln_eps(qo) - c)).sum()
 }
 
 /// A likelihood stored as a dense tensor over all joint states, for models without structure

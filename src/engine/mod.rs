@@ -1,6 +1,7 @@
 //! The generic active-inference engine: factorised discrete POMDP agents (no I/O, no maze).
 
 pub mod decide;
+pub mod efe;
 pub mod likelihood;
 pub mod model;
 pub mod options;

@@ -13,6 +13,16 @@ pub trait Transition: Send + Sync + Debug {
     fn ln_prior(&self, action: usize, x: &[f64], out: &mut [f64]);
     /// The column `B_f[u][·, from]`, for sampling the generative process.
     fn column(&self, action: usize, from: usize, out: &mut [f64]);
+    /// A key shared by controls that act identically on this factor (e.g. every joint action
+    /// with the same own move): predicted beliefs depend only on the sequence of keys.
+    fn control_key(&self, action: usize) -> usize {
+        action
+    }
+    /// `Some((a, b))` when `B_f[u] x = a·x + b·(Σx)·1`, i.e. the control leaves every state
+    /// in place up to the uniform leak (a wait); lets linear summaries be updated in O(1).
+    fn identity_affine(&self, _action: usize) -> Option<(f64, f64)> {
+        None
+    }
 }
 
 /// A deterministic move table with the reference's `p0` leakage: `B[u][to, from]` is
@@ -26,6 +36,9 @@ pub struct MoveTransition {
     off: f64,
     ln_on: f64,
     ln_off: f64,
+    /// `key[u]` = first control with the same destination row.
+    key: Vec<usize>,
+    identity: Vec<bool>,
 }
 
 impl MoveTransition {
@@ -41,7 +54,9 @@ impl MoveTransition {
                 row.iter().map(|&d| d as u16)
             })
             .collect();
-        Self { n, dest: flat, on, off, ln_on: ln_eps(on), ln_off: ln_eps(off) }
+        let key = (0..dest.len()).map(|u| (0..=u).find(|&v| dest[v] == dest[u]).unwrap_or(u)).collect();
+        let identity = dest.iter().map(|row| row.iter().enumerate().all(|(i, &d)| i == d)).collect();
+        Self { n, dest: flat, on, off, ln_on: ln_eps(on), ln_off: ln_eps(off), key, identity }
     }
 
     /// A factor that never changes (the context factor, `B2 = I`).
@@ -91,5 +106,13 @@ impl Transition for MoveTransition {
         for (i, v) in out.iter_mut().enumerate() {
             *v = if i == d { self.on } else { self.off };
         }
+    }
+
+    fn control_key(&self, action: usize) -> usize {
+        self.key[action]
+    }
+
+    fn identity_affine(&self, action: usize) -> Option<(f64, f64)> {
+        self.identity[action].then_some((self.on - self.off, self.off))
     }
 }

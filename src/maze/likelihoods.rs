@@ -7,12 +7,24 @@
 //!
 //! [`DenseLikelihood`]: crate::engine::DenseLikelihood
 
+use crate::engine::likelihood::risk_of;
 use crate::engine::Likelihood;
-use crate::numeric::{dot, ln_eps, P0};
+use crate::numeric::{dot, ln_eps, LN_EPS, P0};
+use super::salience::Pair;
 
 const OWN: usize = 0;
 const CTX: usize = 1;
 const OTHER: usize = 2;
+
+/// Below this `|u|`, [`ln1p_small`] is used instead of a logarithm.
+const SERIES_LIMIT: f64 = 1e-2;
+
+/// `ln(1 + u)` for `|u| < 1e-2` by its series to u⁸ (truncation error below 1.2e-19).
+#[inline]
+fn ln1p_small(u: f64) -> f64 {
+    u * (1.0
+        - u * (0.5 - u * (1.0 / 3.0 - u * (0.25 - u * (0.2 - u * (1.0 / 6.0 - u * (1.0 / 7.0 - u * 0.125)))))))
+}
 
 fn neg_entropy(col: &[f64]) -> f64 {
     col.iter().map(|&a| a * ln_eps(a)).sum()
@@ -56,6 +68,34 @@ impl Likelihood for OwnPosition {
             *qo = (self.off * own_mass + (self.on - self.off) * xo) * rest;
         }
         self.h * own_mass * rest
+    }
+    fn summary_len(&self, factor: usize) -> usize {
+        if factor == OWN { 2 } else { 0 }
+    }
+    fn summary_is_linear(&self, _factor: usize) -> bool {
+        false
+    }
+    /// `[Σ_o r ln(r + ε), Σ_o r]` with `r[o] = Σ_s A1[o|s] x(s)`.
+    fn summarise(&self, _factor: usize, x: &[f64], out: &mut [f64]) {
+        let mass: f64 = x.iter().sum();
+        let (mut rl, mut rs) = (0.0, 0.0);
+        for &xo in x {
+            let r = self.off * mass + (self.on - self.off) * xo;
+            rl += r * ln_eps(r);
+            rs += r;
+        }
+        out[0] = rl;
+        out[1] = rs;
+    }
+    fn expected_terms(&self, x: &[&[f64]], summaries: &[&[f64]], ln_c: &[f64], _q: &mut [f64]) -> (f64, f64) {
+        let (own, sum) = (x[OWN], summaries[OWN]);
+        let own_mass: f64 = own.iter().sum();
+        let m = x[CTX].iter().sum::<f64>() * x[OTHER].iter().sum::<f64>();
+        // q = m·r with m = 1 up to rounding: ln(m r + ε) = ln r + ln m + O(ε |m − 1| / r).
+        let c_total: f64 = ln_c.iter().sum();
+        let r_dot_c = self.off * own_mass * c_total + (self.on - self.off) * dot(own, ln_c);
+        let risk = m * (sum[0] + m.ln() * sum[1]) - m * r_dot_c;
+        (risk, self.h * own_mass * m)
     }
 }
 
@@ -150,6 +190,54 @@ impl Likelihood for OtherPosition {
         }
         ctx_mass * dot(other, hh)
     }
+    fn summary_len(&self, factor: usize) -> usize {
+        if factor == OWN { 3 * self.n } else { 0 }
+    }
+    /// `[y, w, hh]` with `y[s'] = Σ_s x(s) wrong(s,s')`, `w = Σ_s x(s)(right − wrong)(s,s')`,
+    /// `hh[s'] = Σ_s x(s) H(s,s')`: everything A2 needs from the own-position belief.
+    fn summarise(&self, _factor: usize, x: &[f64], out: &mut [f64]) {
+        let n = self.n;
+        out.iter_mut().for_each(|v| *v = 0.0);
+        let (y, rest) = out.split_at_mut(n);
+        let (w, hh) = rest.split_at_mut(n);
+        for (s, &xs) in x.iter().enumerate() {
+            let row = s * n..(s + 1) * n;
+            for ((((yi, wi), hi), (&wr, &ri)), &he) in y
+                .iter_mut()
+                .zip(w.iter_mut())
+                .zip(hh.iter_mut())
+                .zip(self.wrong[row.clone()].iter().zip(&self.right[row.clone()]))
+                .zip(&self.h[row])
+            {
+                *yi += xs * wr;
+                *wi += xs * (ri - wr);
+                *hi += xs * he;
+            }
+        }
+    }
+    fn expected_terms(&self, x: &[&[f64]], summaries: &[&[f64]], ln_c: &[f64], q: &mut [f64]) -> (f64, f64) {
+        let n = self.n;
+        let sum = summaries[OWN];
+        let (y, w, hh) = (&sum[..n], &sum[n..2 * n], &sum[2 * n..3 * n]);
+        let other = x[OTHER];
+        let ctx_mass: f64 = x[CTX].iter().sum();
+        let reference = ctx_mass * dot(other, y);
+        if !(reference > 0.0 && reference.is_finite()) {
+            let neg_entropy = self.predict(x, q);
+            return (risk_of(q, ln_c), neg_entropy);
+        }
+        // q[o] + ε = R (1 + u_o): most outcomes sit within 1% of R, where ln1p is a series.
+        let ln_ref = reference.ln();
+        let mut risk = 0.0;
+        for o in 0..n {
+            let extra = ctx_mass * other[o] * w[o];
+            let qo = reference + extra;
+            let u = (extra + LN_EPS) / reference;
+            let ln_q = if u.abs() < SERIES_LIMIT { ln_ref + ln1p_small(u) } else { ln_eps(qo) };
+            risk += qo * (ln_q - ln_c[o]);
+        }
+        (risk, ctx_mass * dot(other, hh))
+    }
 }
 
 impl OtherPosition {
@@ -190,6 +278,17 @@ pub struct JointGoalCue {
     h: Vec<f64>,
     /// `1 / Z` with `Z = 1 + K·p0`.
     inv_z: f64,
+    rank_one: Option<RankOne>,
+}
+
+/// κ_c(s, s') = main_g(s)·other_h(s') for s' ≠ first cell, first_g(s)·other_h(s') at the first
+/// cell (MODEL.md §4.3), for context c = (g, h).
+#[derive(Debug, Clone)]
+struct RankOne {
+    main: Vec<Pair>,
+    first: Vec<Pair>,
+    other: Vec<Pair>,
+    goals: Vec<(usize, usize)>,
 }
 
 impl JointGoalCue {
@@ -216,7 +315,17 @@ impl JointGoalCue {
         let ln_hit = hit.iter().map(|&v| ln_eps(v)).collect();
         let ln_miss = miss.iter().map(|&v| ln_eps(v)).collect();
         let inv_z = 1.0 / (1.0 + n_ctx as f64 * P0);
-        Self { n, n_ctx, uniform, kappa: flat, hit, miss, ln_hit, ln_miss, h, inv_z }
+        Self { n, n_ctx, uniform, kappa: flat, hit, miss, ln_hit, ln_miss, h, inv_z, rank_one: None }
+    }
+
+    /// Declares the product structure of κ (own salience × other's salience per context, with
+    /// the code's first-column quirk) so predictions need O(n) instead of O(n²) work for the
+    /// hit probabilities. `goals[c]` is (own goal index, other's goal index) of context c.
+    pub fn with_rank_one(mut self, main: Vec<Pair>, first: Vec<Pair>, other: Vec<Pair>, goals: Vec<(usize, usize)>) -> Self {
+        if !self.uniform {
+            self.rank_one = Some(RankOne { main, first, other, goals });
+        }
+        self
     }
 
     fn index(&self, c: usize, s: usize, o: usize) -> usize {
@@ -265,6 +374,65 @@ impl Likelihood for JointGoalCue {
         }
         q.iter_mut().for_each(|v| *v += base);
         ambiguity
+    }
+    fn summary_len(&self, factor: usize) -> usize {
+        match (&self.rank_one, factor) {
+            (None, _) => 0,
+            (Some(_), OWN) => 4,
+            (Some(_), OTHER) => 4 + self.n_ctx * self.n,
+            _ => 0,
+        }
+    }
+    /// Own position: `[Σ x main_B, Σ x main_R, Σ x first_B, Σ x first_R]`. Other's position:
+    /// `[Σ_{s'>1} x other_B, Σ_{s'>1} x other_R, x(1) other_B(1), x(1) other_R(1)]` followed by
+    /// `yh[c][s] = Σ_s' H_c(s, s') x(s')`. All linear in `x`.
+    fn summarise(&self, factor: usize, x: &[f64], out: &mut [f64]) {
+        let Some(r1) = &self.rank_one else { return };
+        let n = self.n;
+        if factor == OWN {
+            out[..4].iter_mut().for_each(|v| *v = 0.0);
+            for (s, &w) in x.iter().enumerate() {
+                out[0] += w * r1.main[s][0];
+                out[1] += w * r1.main[s][1];
+                out[2] += w * r1.first[s][0];
+                out[3] += w * r1.first[s][1];
+            }
+        } else {
+            out[0] = 0.0;
+            out[1] = 0.0;
+            for (o, &w) in x.iter().enumerate().skip(1) {
+                out[0] += w * r1.other[o][0];
+                out[1] += w * r1.other[o][1];
+            }
+            out[2] = x[0] * r1.other[0][0];
+            out[3] = x[0] * r1.other[0][1];
+            for (i, o) in out[4..].iter_mut().enumerate() {
+                *o = dot(&self.h[i * n..(i + 1) * n], x);
+            }
+        }
+    }
+    fn expected_terms(&self, x: &[&[f64]], summaries: &[&[f64]], ln_c: &[f64], q: &mut [f64]) -> (f64, f64) {
+        let Some(r1) = &self.rank_one else {
+            let neg_entropy = self.predict(x, q);
+            return (risk_of(q, ln_c), neg_entropy);
+        };
+        let (own, ctx, other) = (x[OWN], x[CTX], x[OTHER]);
+        let n = self.n;
+        let pos_mass = own.iter().sum::<f64>() * other.iter().sum::<f64>();
+        let (so, sx) = (summaries[OWN], summaries[OTHER]);
+        let k_minus_1 = self.n_ctx as f64 - 1.0;
+        let (mut base, mut ambiguity) = (0.0, 0.0);
+        for (c, qc) in q.iter_mut().enumerate() {
+            let (g, h) = r1.goals[c];
+            let expected_kappa = so[g] * sx[h] + so[2 + g] * sx[2 + h];
+            let hit = (expected_kappa + P0 * pos_mass) * self.inv_z;
+            let miss = ((pos_mass - expected_kappa) / k_minus_1 + P0 * pos_mass) * self.inv_z;
+            base += ctx[c] * miss;
+            *qc = ctx[c] * (hit - miss);
+            ambiguity += ctx[c] * dot(own, &sx[4 + c * n..4 + (c + 1) * n]);
+        }
+        q.iter_mut().for_each(|v| *v += base);
+        (risk_of(q, ln_c), ambiguity)
     }
 }
 

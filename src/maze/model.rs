@@ -220,7 +220,19 @@ pub fn build_agent_model(
     let likelihoods: Vec<Box<dyn Likelihood>> = vec![
         Box::new(OwnPosition::new(n)),
         Box::new(OtherPosition::new(&sal.val, variant.a2_wrong_mass)),
-        Box::new(JointGoalCue::new(&sal.kappa, variant.a3 == CueKind::Uniform)),
+        Box::new({
+            let main = match variant.a3_own_salience {
+                CueOwnSalience::CodeQuirk => sal.xi_sharp.clone(),
+                CueOwnSalience::Unsharpened => sal.xi_att.clone(),
+            };
+            let goals = Context::ALL.iter().map(|c| (c.goals().0.index(), c.goals().1.index())).collect();
+            JointGoalCue::new(&sal.kappa, variant.a3 == CueKind::Uniform).with_rank_one(
+                main,
+                sal.xi_att.clone(),
+                sal.xi_att.clone(),
+                goals,
+            )
+        }),
         Box::new(task_outcome(maze, build.role, build.goal)),
     ];
     let moves = maze.grid.move_table();
