@@ -1,14 +1,52 @@
-//! placeholder
-pub mod error;
-pub mod numeric;
-pub mod engine;
-pub mod maze;
-pub mod dyad;
-pub mod trace;
-pub mod config;
-pub mod metrics;
-pub mod batch;
-pub mod summary;
-pub mod output;
+//! # interactive_inference
+//!
+//! An exact, fast engine for the two-agent active-inference model of Maisto, Donnarumma &
+//! Pezzulo, *Interactive inference: a multi-agent model of cooperative joint actions*, and the
+//! research workflow around it. The reference variant reproduces the authors' MATLAB code
+//! (specified in `MODEL.md`) to ~1e-13 on their golden traces.
+//!
+//! ## Layers
+//!
+//! | layer | modules | I/O |
+//! |---|---|---|
+//! | generic engine | [`engine`], [`numeric`] | none |
+//! | joint maze model | [`maze`] | none |
+//! | dyad protocol and runs | [`dyad`], [`batch`] | none (threads only) |
+//! | analyses | [`metrics`], [`summary`], [`analysis`] | none |
+//! | edges | [`config`], [`output`], [`trace`], [`plot`], the CLI binary | files |
+//!
+//! ## Where the paper's equations live
+//!
+//! | paper | MODEL.md | code |
+//! |---|---|---|
+//! | Eq. 1-2, generative model `P(o, s, π, γ)` with `A`, `B`, `C`, `D` | §2, §4-5 | [`engine::GenerativeModel`], [`maze::model::build_agent_model`] |
+//! | `A` (likelihood per modality) | §4 | [`engine::Likelihood`]; maze: [`maze::likelihoods`] (A1 own position, A2 other's position, A3 joint-goal cue, A4 outcome) |
+//! | `B` (transitions per factor) | §5.1 | [`engine::Transition`], [`engine::MoveTransition`] |
+//! | `C`, `D` | §5.2-5.3 | [`maze::model::ln_preferences`], [`maze::model::prior_from`] |
+//! | Eq. 3a, state estimation | §7.2(a) | [`engine::decide::estimate_states`] |
+//! | Eq. 4, expected free energy (risk + ambiguity) | §7.2(b) | [`engine::efe::evaluate_policies`] (and the direct transcription [`engine::efe::evaluate_policies_plain`]) |
+//! | Eq. 3b-3c, policy posterior and precision | §7.2(c) | [`engine::decide::precision_iterations`] |
+//! | action selection | §7.2(d) | [`engine::Decision::action_for_draw`], [`dyad::DrawSource::action`] |
+//! | Eq. 5, salience map and its belief attenuation | §3 | [`maze::salience`] |
+//! | message exchange (Fig. S8) | §8 | [`dyad::trial`] |
+//! | trials, rebuilds, goal sampling | §9 | [`dyad::run`] |
+//! | volatility factor (0.7 cap) | §10 | [`dyad::belief_update`] |
+//! | figures' metrics (success, strategy, KL, beliefs) | §12 | [`metrics`], [`summary`] |
+//!
+//! Every random draw goes through a [`dyad::DrawSource`]: [`dyad::SeededDraws`] (ChaCha20,
+//! one stream per run) for simulations, or the recorded draws of a golden trace
+//! ([`trace::replay()`]).
+
 pub mod analysis;
+pub mod batch;
+pub mod config;
+pub mod dyad;
+pub mod engine;
+pub mod error;
+pub mod maze;
+pub mod metrics;
+pub mod numeric;
+pub mod output;
 pub mod plot;
+pub mod summary;
+pub mod trace;

@@ -30,7 +30,11 @@ pub fn beliefs<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotData) 
             .x_label_area_size(28)
             .y_label_area_size(44)
             .build_cartesian_2d(0.5..n + 0.5, 0.0..1.0)?;
-        chart.configure_mesh().x_desc("trial").y_desc("belief").draw()?;
+        chart.configure_mesh().x_label_formatter(&|x| format!("{x:.0}")).x_desc("trial").y_desc("belief").draw()?;
+        for &t in &d.changes_of_mind {
+            let x = t as f64;
+            chart.draw_series(std::iter::once(Rectangle::new([(x - 0.3, 0.0), (x + 0.3, 1.0)], RGBColor(40, 170, 60).mix(0.35).filled())))?;
+        }
         for c in 0..4 {
             let colour = CONTEXT_COLOURS[c];
             chart
@@ -51,7 +55,7 @@ fn outcome_bars_on<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &PlotDa
         .x_label_area_size(28)
         .y_label_area_size(44)
         .build_cartesian_2d(0.5..n + 0.5, 0.0..1.0)?;
-    chart.configure_mesh().x_desc("trial").y_desc("fraction of runs").draw()?;
+    chart.configure_mesh().x_label_formatter(&|x| format!("{x:.0}")).x_desc("trial").y_desc("fraction of runs").draw()?;
     let bar = |x: f64, lo: f64, hi: f64, c: RGBColor| Rectangle::new([(x - 0.4, lo), (x + 0.4, hi)], c.filled());
     chart
         .draw_series(d.trials.iter().map(|t| bar(t.trial as f64, 0.0, t.red, RGBColor(210, 30, 30))))?
@@ -92,7 +96,7 @@ pub fn kl<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotData) -> Re
         .x_label_area_size(30)
         .y_label_area_size(50)
         .build_cartesian_2d(0.5..n + 0.5, 0.0..top)?;
-    chart.configure_mesh().x_desc("trial").y_desc("KL (nats)").draw()?;
+    chart.configure_mesh().x_label_formatter(&|x| format!("{x:.0}")).x_desc("trial").y_desc("KL (nats)").draw()?;
     let band: Vec<(f64, f64)> = pts
         .iter()
         .map(|p| (p.0, p.1 + p.2))
@@ -117,7 +121,7 @@ pub fn strategies<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotDat
         .x_label_area_size(30)
         .y_label_area_size(50)
         .build_cartesian_2d(0.5..n + 0.5, 0.0..1.0)?;
-    chart.configure_mesh().x_desc("trial").y_desc("fraction of runs").draw()?;
+    chart.configure_mesh().x_label_formatter(&|x| format!("{x:.0}")).x_desc("trial").y_desc("fraction of runs").draw()?;
     let series = [
         ("white long (M2)", RGBColor(90, 90, 90), 0usize, false),
         ("white perimeter", RGBColor(200, 120, 0), 0, true),
@@ -208,7 +212,7 @@ pub fn epistemic_vs_pragmatic<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>,
         .x_label_area_size(30)
         .y_label_area_size(60)
         .build_cartesian_2d(0.5..n + 0.5, lo..hi)?;
-    chart.configure_mesh().x_desc("trial").y_desc("G = −EFE").draw()?;
+    chart.configure_mesh().x_label_formatter(&|x| format!("{x:.0}")).x_desc("trial").y_desc("G = −EFE").draw()?;
     for (name, colour, long) in series {
         let pts: Vec<(f64, f64, f64)> = d
             .trials
@@ -241,7 +245,7 @@ pub fn policy_values<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &Plot
         let lo = bars.first().map_or(-1.0, |b| b.g) * 1.05;
         let labels: Vec<String> = bars.iter().map(|b| b.policy.to_string()).collect();
         let mut chart = ChartBuilder::on(area)
-            .caption(format!("{agent} agent, trial 1, t = 1: −EFE of each policy — {}", d.name), ("sans-serif", 18))
+            .caption(format!("{agent} agent, trial 1, t = 1: −EFE per policy (orange long, blue corridor, grey wait) — {}", d.name), ("sans-serif", 17))
             .margin(8)
             .x_label_area_size(30)
             .y_label_area_size(60)

@@ -38,6 +38,8 @@ pub struct PlotData {
     pub runs: Vec<RunSummary>,
     /// First-step policy values (may be empty).
     pub bars: Vec<PolicyBar>,
+    /// Trials with a scheduled change of mind (Fig. 3's green bars).
+    pub changes_of_mind: Vec<usize>,
 }
 
 fn register_font() -> anyhow::Result<()> {
@@ -50,11 +52,15 @@ pub fn load(dir: &Path) -> anyhow::Result<PlotData> {
     let path = dir.join("trials.csv");
     let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let rows = trials_csv::parse(&text, &path.display().to_string()).map_err(anyhow::Error::msg)?;
-    let name = std::fs::read_to_string(dir.join("manifest.json"))
+    let manifest = std::fs::read_to_string(dir.join("manifest.json"))
         .ok()
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-        .and_then(|v| v["config"]["experiment"].as_str().map(str::to_string))
-        .unwrap_or_else(|| dir.display().to_string());
+        .unwrap_or_default();
+    let name = manifest["config"]["experiment"].as_str().map_or_else(|| dir.display().to_string(), str::to_string);
+    let changes_of_mind = manifest["experiment"]["changes_of_mind"]
+        .as_array()
+        .map(|v| v.iter().filter_map(|c| c["trial"].as_u64()).map(|t| t as usize).collect())
+        .unwrap_or_default();
     let mut bars = Vec::new();
     if let Ok(t) = std::fs::read_to_string(dir.join("first_step_values.csv")) {
         for (i, line) in t.lines().enumerate().skip(1) {
@@ -68,7 +74,7 @@ pub fn load(dir: &Path) -> anyhow::Result<PlotData> {
             }
         }
     }
-    Ok(PlotData { name, trials: summarize(&rows), runs: run_summaries(&rows), rows, bars })
+    Ok(PlotData { name, trials: summarize(&rows), runs: run_summaries(&rows), rows, bars, changes_of_mind })
 }
 
 /// Writes every figure as `NAME.svg` and `NAME.png` into `out`; returns the files written.
