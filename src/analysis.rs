@@ -4,7 +4,7 @@
 use crate::dyad::Experiment;
 use crate::engine::{decide, Decision, StepInput, Workspace};
 use crate::error::ModelError;
-use crate::maze::{build_agent_model, AgentBuild, Context, Goal, PlanClass, Role, Seat};
+use crate::maze::{build_agent_model, Context, Goal, PlanClass, Role, Seat};
 use crate::metrics::plan_classes;
 use crate::numeric::{entropy_bits, softmax};
 
@@ -45,21 +45,7 @@ pub fn first_step(
     let setup = exp.agent(seat);
     let belief = belief.unwrap_or(setup.initial_belief);
     let goal = goal.unwrap_or_else(|| deterministic_goal(exp, seat, &belief));
-    let built = build_agent_model(
-        &exp.maze,
-        &AgentBuild {
-            seat,
-            role: setup.role,
-            goal,
-            build_belief: &belief,
-            prior_belief: &belief,
-            own_start: setup.start,
-            other_start: exp.agent(seat.other()).start,
-            precision: setup.precision,
-            plans: &exp.plans,
-        },
-        &exp.variant,
-    )?;
+    let built = build_agent_model(&exp.maze, &exp.agent_build(seat, goal, &belief, &belief), &exp.variant)?;
     let state = [setup.start.index(), built.true_context.index(), exp.agent(seat.other()).start.index()];
     let obs = [0; 4];
     let input = StepInput { t: 0, observations: &obs, process_state: &state, previous: None, history: &[] };

@@ -54,3 +54,19 @@ pub enum SimError {
     #[error("draw source: {0}")]
     Draw(String),
 }
+
+/// Figures could not be drawn.
+#[derive(Debug, Error)]
+pub enum PlotError {
+    /// An input file is missing, unreadable or malformed.
+    #[error("{0}")]
+    Input(String),
+    /// Drawing or writing a figure failed.
+    #[error("{file}: {message}")]
+    Draw {
+        /// Figure file.
+        file: PathBuf,
+        /// Backend message.
+        message: String,
+    },
+}

@@ -26,12 +26,38 @@
 //! | Eq. 3a, state estimation | §7.2(a) | [`engine::decide::estimate_states`] |
 //! | Eq. 4, expected free energy (risk + ambiguity) | §7.2(b) | [`engine::efe::evaluate_policies`] (and the direct transcription [`engine::efe::evaluate_policies_plain`]) |
 //! | Eq. 3b-3c, policy posterior and precision | §7.2(c) | [`engine::decide::precision_iterations`] |
-//! | action selection | §7.2(d) | [`engine::Decision::action_for_draw`], [`dyad::DrawSource::action`] |
+//! | action selection | §7.2(d) | [`engine::Decision`] (`action_marginal`), [`dyad::DrawSource::action`] |
 //! | Eq. 5, salience map and its belief attenuation | §3 | [`maze::salience`] |
 //! | message exchange (Fig. S8) | §8 | [`dyad::trial`] |
 //! | trials, rebuilds, goal sampling | §9 | [`dyad::run`] |
 //! | volatility factor (0.7 cap) | §10 | [`dyad::belief_update`] |
 //! | figures' metrics (success, strategy, KL, beliefs) | §12 | [`metrics`], [`summary`] |
+//!
+//! ## Example: the Sim 2 leader's first decision (Fig. S5)
+//!
+//! ```
+//! use interactive_inference::engine::{decide, PrecisionParams, StepInput, Workspace};
+//! use interactive_inference::maze::{build_agent_model, paper_plans, AgentBuild, Goal, Maze, ModelVariant, Role, Seat};
+//!
+//! let maze = Maze::paper();
+//! let plans = paper_plans();
+//! let belief = [0.0, 0.0, 0.5, 0.5]; // red leader: RB and RR equally likely
+//! let (start, partner) = (maze.grid.cell(19).unwrap(), maze.grid.cell(3).unwrap());
+//! let leader = build_agent_model(
+//!     &maze,
+//!     &AgentBuild { seat: Seat::White, role: Role::Leader, goal: Goal::Red, build_belief: &belief,
+//!                   prior_belief: &belief, own_start: start, other_start: partner,
+//!                   precision: PrecisionParams::reference(64.0), plans: &plans },
+//!     &ModelVariant::default(),
+//! )?;
+//! let state = [start.index(), leader.true_context.index(), partner.index()];
+//! let input = StepInput { t: 0, observations: &[0; 4], process_state: &state, previous: None, history: &[] };
+//! let d = decide(&leader.model, &input, &mut Workspace::default());
+//! // Policy 21 (leader long to red, follower short) is the best plan (MODEL.md §13.1).
+//! assert!((d.values[20].g + 146.732).abs() < 5e-4);
+//! assert!((d.pi[20] - 0.840922).abs() < 1e-6);
+//! # Ok::<(), interactive_inference::error::ModelError>(())
+//! ```
 //!
 //! Every random draw goes through a [`dyad::DrawSource`]: [`dyad::SeededDraws`] (ChaCha20,
 //! one stream per run) for simulations, or the recorded draws of a golden trace

@@ -2,8 +2,8 @@
 
 use crate::dyad::{Experiment, TrialRecord};
 use crate::maze::model::factor;
-use crate::maze::policies::{path, plan_class};
-use crate::maze::{Cell, JointAction, PlanClass, Seat};
+use crate::maze::policies::plan_class;
+use crate::maze::{Cell, PlanClass, Seat};
 use crate::numeric::{entropy_bits, kl_divergence};
 
 /// The M2 strategy class of a trajectory.
@@ -85,17 +85,10 @@ pub fn trial_metrics(exp: &Experiment, run: usize, record: &TrialRecord, classes
         let i = seat.index();
         let steps = &record.play.steps[i];
         let start = exp.agent(seat).start;
-        let moves: Vec<_> = steps
-            .iter()
-            .filter_map(|s| JointAction::from_index(s.action).map(|j| j.own))
-            .collect();
         // The executed path is the sequence of own process positions.
         let mut cells: Vec<Cell> = steps.iter().map(|s| Cell::from_index(s.state[factor::OWN])).collect();
         if let Some(next) = steps.last().and_then(|s| s.next_state) {
             cells.push(Cell::from_index(next[factor::OWN]));
-        }
-        if cells.is_empty() {
-            cells = path(&exp.maze.grid, start, &moves);
         }
         cells.truncate(horizon.min(record.play.t_end + 1));
         let in_corridor = cells.iter().any(|c| exp.maze.corridor.contains(c));

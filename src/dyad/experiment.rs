@@ -3,7 +3,7 @@
 
 use super::belief_update::BetweenTrialParams;
 use crate::engine::PrecisionParams;
-use crate::maze::{Cell, DyadPlan, Goal, Maze, ModelVariant, Role, Seat};
+use crate::maze::{AgentBuild, Cell, DyadPlan, Goal, Maze, ModelVariant, Role, Seat};
 use serde::Serialize;
 
 /// One agent's fixed set-up.
@@ -86,6 +86,22 @@ impl Experiment {
     /// The goal a leader pursues; followers get theirs by sampling.
     pub fn leader_goal(&self) -> Goal {
         self.joint_goal.unwrap_or(Goal::Red)
+    }
+
+    /// What `seat`'s model build needs, for its goal and beliefs (MODEL.md §9.1).
+    pub fn agent_build<'a>(&'a self, seat: Seat, goal: Goal, build_belief: &'a [f64], prior_belief: &'a [f64]) -> AgentBuild<'a> {
+        let setup = self.agent(seat);
+        AgentBuild {
+            seat,
+            role: setup.role,
+            goal,
+            build_belief,
+            prior_belief,
+            own_start: setup.start,
+            other_start: self.agent(seat.other()).start,
+            precision: setup.precision,
+            plans: &self.plans,
+        }
     }
 
     /// A trial on which models are rebuilt by schedule (1-based).

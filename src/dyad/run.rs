@@ -9,7 +9,7 @@ use crate::engine::Workspace;
 use crate::error::SimError;
 use crate::maze::model::{factor, set_context_prior};
 use crate::maze::salience::SalienceTables;
-use crate::maze::{build_agent_model, AgentBuild, AgentModel, Context, Goal, Role, Seat};
+use crate::maze::{build_agent_model, AgentModel, Context, Goal, Role, Seat};
 
 /// One agent's side of a trial.
 #[derive(Debug, Clone)]
@@ -77,21 +77,7 @@ pub fn run_trials(exp: &Experiment, draws: &mut dyn DrawSource) -> Result<Vec<Tr
                         .map(|c| c.goals().0)
                         .ok_or_else(|| SimError::Draw("goal draw out of range".into()))?,
                 };
-                let model = build_agent_model(
-                    &exp.maze,
-                    &AgentBuild {
-                        seat,
-                        role: setup.role,
-                        goal,
-                        build_belief: &cb,
-                        prior_belief: &beliefs[seat.index()],
-                        own_start: setup.start,
-                        other_start: exp.agent(seat.other()).start,
-                        precision: setup.precision,
-                        plans: &exp.plans,
-                    },
-                    &exp.variant,
-                )?;
+                let model = build_agent_model(&exp.maze, &exp.agent_build(seat, goal, &cb, &beliefs[seat.index()]), &exp.variant)?;
                 built[seat.index()] = Some((model, goal, cb));
             }
         }

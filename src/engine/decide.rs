@@ -9,7 +9,7 @@ use super::model::GenerativeModel;
 use super::options::{LikelihoodConditioning, PolicyFilter, StatePrior};
 use super::efe::evaluate_policies;
 pub use super::efe::Workspace;
-use crate::numeric::{dot, first_index_below_cumsum, ln_eps, softmax, softmax_in_place};
+use crate::numeric::{dot, ln_eps, softmax, softmax_in_place};
 
 /// Per-factor categorical beliefs (posterior marginals `X_f`).
 pub type Beliefs = Vec<Vec<f64>>;
@@ -59,13 +59,6 @@ pub struct Decision {
     pub action_marginal: Vec<f64>,
 }
 
-impl Decision {
-    /// The control the reference takes for a uniform draw `r`: the first `u` with
-    /// `r < cumsum(P)[u]`, or the model's default when `P` has no mass there.
-    pub fn action_for_draw(&self, r: f64, default_action: usize) -> usize {
-        first_index_below_cumsum(&self.action_marginal, r).unwrap_or(default_action)
-    }
-}
 
 /// Runs one full step: state estimation, policy values, precision, policy posterior and
 /// action marginal.
@@ -95,7 +88,7 @@ pub fn estimate_states(model: &GenerativeModel, input: &StepInput<'_>) -> Belief
     let priors: Beliefs = (0..sizes.len())
         .map(|f| {
             let mut out = vec![0.0; sizes[f]];
-            match model.options.state_prior {
+            match model.options().state_prior {
                 StatePrior::LnBTimesX => transitions[f].ln_prior(last, &previous[f], &mut out),
                 StatePrior::LnOfBx => {
                     transitions[f].propagate(last, &previous[f], &mut out);
@@ -105,7 +98,7 @@ pub fn estimate_states(model: &GenerativeModel, input: &StepInput<'_>) -> Belief
             out
         })
         .collect();
-    let predicted: Option<Beliefs> = match model.options.likelihood_conditioning {
+    let predicted: Option<Beliefs> = match model.options().likelihood_conditioning {
         LikelihoodConditioning::TrueProcessStates => None,
         LikelihoodConditioning::PosteriorMeanField => Some(
             (0..sizes.len())
@@ -178,7 +171,7 @@ pub fn allowed_policies(model: &GenerativeModel, input: &StepInput<'_>) -> Vec<u
     let table = model.policies();
     let history = &input.history[..input.t.min(input.history.len())];
     (0..table.len())
-        .filter(|&k| match (model.options.policy_filter, history.last()) {
+        .filter(|&k| match (model.options().policy_filter, history.last()) {
             (_, None) => true,
             (PolicyFilter::LastActionOnly, Some(&a)) => table.action(k, history.len() - 1) == a,
             (PolicyFilter::FullHistory, Some(_)) => {
@@ -191,7 +184,7 @@ pub fn allowed_policies(model: &GenerativeModel, input: &StepInput<'_>) -> Vec<u
 /// Eq. 3b-3c: `N` precision iterations from `γ = 0`, `b = α`. Returns the policy posterior of
 /// the last iteration, the final precision and the precision after every iteration.
 pub fn precision_iterations(model: &GenerativeModel, g: &[f64]) -> (Vec<f64>, f64, Vec<f64>) {
-    let p = model.precision;
+    let p = model.precision();
     let mut w = 0.0;
     let mut b = p.alpha;
     let mut pi = Vec::new();

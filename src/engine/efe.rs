@@ -115,7 +115,7 @@ pub fn evaluate_policies(
     ws.cum_amb.resize(depth + 1, 0.0);
     let mut order: Vec<usize> = (0..policies.len()).collect();
     order.sort_by(|&a, &b| table.sequence(policies[a])[t..].cmp(&table.sequence(policies[b])[t..]));
-    let full = model.options.efe == EfeTerms::Full;
+    let full = model.options().efe == EfeTerms::Full;
     let mut previous: Option<&[usize]> = None;
     let mut beliefs: Vec<&[f64]> = Vec::with_capacity(n_f);
     let mut summaries: Vec<&[f64]> = Vec::with_capacity(n_f);
@@ -242,7 +242,7 @@ pub fn evaluate_policies_plain(model: &GenerativeModel, posterior: &Beliefs, t: 
                     let mut q = vec![0.0; a.n_outcomes()];
                     let neg_entropy = a.predict(&refs, &mut q);
                     risk += risk_of(&q, c);
-                    if model.options.efe == EfeTerms::Full {
+                    if model.options().efe == EfeTerms::Full {
                         ambiguity -= neg_entropy;
                     }
                 }

@@ -7,21 +7,10 @@ use super::transition::Transition;
 use crate::error::ModelError;
 
 /// Everything one agent's inference step reads: `A`, `B`, `ln C`, `ln D`, the policy library
-/// and the precision prior.
+/// and the precision prior, checked for consistency.
 #[derive(Debug)]
 pub struct GenerativeModel {
-    factor_sizes: Vec<usize>,
-    likelihoods: Vec<Box<dyn Likelihood>>,
-    transitions: Vec<Box<dyn Transition>>,
-    ln_preferences: Vec<Vec<f64>>,
-    ln_priors: Vec<Vec<f64>>,
-    policies: PolicyTable,
-    n_actions: usize,
-    default_action: usize,
-    /// Precision prior (α, β, λ, iterations).
-    pub precision: PrecisionParams,
-    /// Variant switches.
-    pub options: EngineOptions,
+    parts: ModelParts,
 }
 
 /// The parts of a [`GenerativeModel`], checked for consistency by [`GenerativeModel::new`].
@@ -52,93 +41,79 @@ pub struct ModelParts {
 impl GenerativeModel {
     /// Validates sizes and assembles the model.
     pub fn new(parts: ModelParts) -> Result<Self, ModelError> {
-        let ModelParts {
-            factor_sizes,
-            likelihoods,
-            transitions,
-            ln_preferences,
-            ln_priors,
-            policies,
-            n_actions,
-            default_action,
-            precision,
-            options,
-        } = parts;
-        if transitions.len() != factor_sizes.len() || ln_priors.len() != factor_sizes.len() {
+        let p = &parts;
+        if p.transitions.len() != p.factor_sizes.len() || p.ln_priors.len() != p.factor_sizes.len() {
             return Err(ModelError::Invalid("one transition and one prior per factor".into()));
         }
-        for (f, (b, d)) in transitions.iter().zip(&ln_priors).enumerate() {
-            if b.size() != factor_sizes[f] || d.len() != factor_sizes[f] {
+        for (f, (b, d)) in p.transitions.iter().zip(&p.ln_priors).enumerate() {
+            if b.size() != p.factor_sizes[f] || d.len() != p.factor_sizes[f] {
                 return Err(ModelError::Invalid(format!("factor {f}: size mismatch")));
             }
         }
-        if ln_preferences.len() != likelihoods.len() {
+        if p.ln_preferences.len() != p.likelihoods.len() {
             return Err(ModelError::Invalid("one preference vector per modality".into()));
         }
-        for (g, (a, c)) in likelihoods.iter().zip(&ln_preferences).enumerate() {
+        for (g, (a, c)) in p.likelihoods.iter().zip(&p.ln_preferences).enumerate() {
             if a.n_outcomes() != c.len() {
                 return Err(ModelError::Invalid(format!("modality {g}: size mismatch")));
             }
         }
-        if default_action >= n_actions {
+        if p.default_action >= p.n_actions {
             return Err(ModelError::Invalid("default action out of range".into()));
         }
-        if !(precision.alpha > 0.0 && precision.beta > 0.0 && (0.0..=1.0).contains(&precision.lambda))
-        {
+        let pr = p.precision;
+        if !(pr.alpha > 0.0 && pr.beta > 0.0 && (0.0..=1.0).contains(&pr.lambda)) {
             return Err(ModelError::Invalid("precision needs α > 0, β > 0, 0 ≤ λ ≤ 1".into()));
         }
-        Ok(Self {
-            factor_sizes,
-            likelihoods,
-            transitions,
-            ln_preferences,
-            ln_priors,
-            policies,
-            n_actions,
-            default_action,
-            precision,
-            options,
-        })
+        Ok(Self { parts })
     }
 
     /// Sizes of the hidden factors.
     pub fn factor_sizes(&self) -> &[usize] {
-        &self.factor_sizes
+        &self.parts.factor_sizes
     }
     /// `A_g`.
     pub fn likelihoods(&self) -> &[Box<dyn Likelihood>] {
-        &self.likelihoods
+        &self.parts.likelihoods
     }
     /// `B_f`.
     pub fn transitions(&self) -> &[Box<dyn Transition>] {
-        &self.transitions
+        &self.parts.transitions
     }
     /// `ln C_g`.
     pub fn ln_preferences(&self) -> &[Vec<f64>] {
-        &self.ln_preferences
+        &self.parts.ln_preferences
     }
     /// `ln D_f`.
     pub fn ln_priors(&self) -> &[Vec<f64>] {
-        &self.ln_priors
+        &self.parts.ln_priors
     }
     /// Replaces `ln D_f` of one factor (the context prior changes every trial, MODEL.md §9.1).
     pub fn set_ln_prior(&mut self, factor: usize, ln_prior: Vec<f64>) -> Result<(), ModelError> {
-        if ln_prior.len() != self.factor_sizes[factor] {
+        if self.parts.factor_sizes.get(factor) != Some(&ln_prior.len()) {
             return Err(ModelError::Invalid(format!("prior of factor {factor} has the wrong size")));
         }
-        self.ln_priors[factor] = ln_prior;
+        self.parts.ln_priors[factor] = ln_prior;
         Ok(())
     }
     /// Policy library.
     pub fn policies(&self) -> &PolicyTable {
-        &self.policies
+        &self.parts.policies
     }
     /// Number of controls.
     pub fn n_actions(&self) -> usize {
-        self.n_actions
+        self.parts.n_actions
     }
     /// Control emitted when no policy is allowed.
     pub fn default_action(&self) -> usize {
-        self.default_action
+        self.parts.default_action
+    }
+    /// Precision prior.
+    pub fn precision(&self) -> PrecisionParams {
+        self.parts.precision
+    }
+    /// Variant switches.
+    pub fn options(&self) -> EngineOptions {
+        self.parts.options
     }
 }

@@ -120,6 +120,18 @@ impl Grid {
                 };
             }
         }
+        let n_open = open.iter().filter(|&&o| o).count();
+        if n_open < 2 {
+            return Err("the grid needs at least two open cells".into());
+        }
+        if n_open > usize::from(u16::MAX) {
+            return Err("the grid has too many open cells".into());
+        }
+        Ok(Self::from_mask(n_rows, n_cols, &open))
+    }
+
+    /// Numbers the open cells of a row-major mask column-major.
+    fn from_mask(n_rows: usize, n_cols: usize, open: &[bool]) -> Self {
         let mut coords = Vec::new();
         let mut lookup = vec![None; n_rows * n_cols];
         for c in 0..n_cols {
@@ -130,22 +142,13 @@ impl Grid {
                 }
             }
         }
-        if coords.len() < 2 {
-            return Err("the grid needs at least two open cells".into());
-        }
-        if coords.len() > usize::from(u16::MAX) {
-            return Err("the grid has too many open cells".into());
-        }
-        Ok(Self { n_rows, n_cols, coords, lookup })
+        Self { n_rows, n_cols, coords, lookup }
     }
 
     /// The paper's maze (MODEL.md §1.1).
     pub fn paper() -> Self {
-        // PAPER_ROWS is a valid grid by construction.
-        match Self::from_rows(&PAPER_ROWS) {
-            Ok(g) => g,
-            Err(e) => unreachable!("paper grid is valid: {e}"),
-        }
+        let open: Vec<bool> = PAPER_ROWS.iter().flat_map(|row| row.chars().map(|ch| ch == '.')).collect();
+        Self::from_mask(PAPER_ROWS.len(), PAPER_ROWS[0].len(), &open)
     }
 
     /// Number of open cells (locations).

@@ -163,30 +163,13 @@ impl Likelihood for OtherPosition {
     }
     fn predict(&self, x: &[&[f64]], q: &mut [f64]) -> f64 {
         let n = self.n;
-        let ctx_mass: f64 = x[CTX].iter().sum();
-        // y[s'] = Σ_s x_own[s] wrong[s,s'], z[s'] = Σ_s x_own[s] right[s,s'], hh likewise.
-        let mut y = [0.0; 64];
-        let mut z = [0.0; 64];
-        let mut hh = [0.0; 64];
-        let (y, z, hh) = if n <= 64 {
-            (&mut y[..n], &mut z[..n], &mut hh[..n])
-        } else {
-            return self.predict_large(x, q);
-        };
-        for (s, &w) in x[OWN].iter().enumerate() {
-            let row = s * n..(s + 1) * n;
-            for (((yi, zi), hi), ((&wr, &ri), &he)) in y.iter_mut().zip(z.iter_mut()).zip(hh.iter_mut()).zip(
-                self.wrong[row.clone()].iter().zip(&self.right[row.clone()]).zip(&self.h[row]),
-            ) {
-                *yi += w * wr;
-                *zi += w * ri;
-                *hi += w * he;
-            }
-        }
-        let other = x[OTHER];
+        let mut sums = vec![0.0; 3 * n];
+        self.summarise(OWN, x[OWN], &mut sums);
+        let (y, w, hh) = (&sums[..n], &sums[n..2 * n], &sums[2 * n..]);
+        let (other, ctx_mass) = (x[OTHER], x[CTX].iter().sum::<f64>());
         let base = dot(other, y);
         for (o, qo) in q.iter_mut().enumerate() {
-            *qo = ctx_mass * (base + other[o] * (z[o] - y[o]));
+            *qo = ctx_mass * (base + other[o] * w[o]);
         }
         ctx_mass * dot(other, hh)
     }
@@ -237,27 +220,6 @@ impl Likelihood for OtherPosition {
             risk += qo * (ln_q - ln_c[o]);
         }
         (risk, ctx_mass * dot(other, hh))
-    }
-}
-
-impl OtherPosition {
-    fn predict_large(&self, x: &[&[f64]], q: &mut [f64]) -> f64 {
-        let n = self.n;
-        let ctx_mass: f64 = x[CTX].iter().sum();
-        let (mut y, mut z, mut hh) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        for (s, &w) in x[OWN].iter().enumerate() {
-            for j in 0..n {
-                y[j] += w * self.wrong[s * n + j];
-                z[j] += w * self.right[s * n + j];
-                hh[j] += w * self.h[s * n + j];
-            }
-        }
-        let other = x[OTHER];
-        let base = dot(other, &y);
-        for (o, qo) in q.iter_mut().enumerate() {
-            *qo = ctx_mass * (base + other[o] * (z[o] - y[o]));
-        }
-        ctx_mass * dot(other, &hh)
     }
 }
 

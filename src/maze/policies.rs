@@ -180,14 +180,3 @@ pub fn plan_class(grid: &Grid, start: Cell, moves: &[Move], corridor: &[Cell]) -
         PlanClass::Short
     }
 }
-
-/// The cells visited by `moves` from `start`, start included.
-pub fn path(grid: &Grid, start: Cell, moves: &[Move]) -> Vec<Cell> {
-    let mut cells = vec![start];
-    let mut cell = start;
-    for &m in moves {
-        cell = grid.step(cell, m);
-        cells.push(cell);
-    }
-    cells
-}

@@ -5,7 +5,7 @@ mod figures;
 
 use crate::output::trials_csv;
 use crate::summary::{run_summaries, summarize, RunSummary, TrialRow, TrialSummary};
-use anyhow::Context as _;
+use crate::error::PlotError;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -42,16 +42,20 @@ pub struct PlotData {
     pub changes_of_mind: Vec<usize>,
 }
 
-fn register_font() -> anyhow::Result<()> {
+fn register_font() -> Result<(), PlotError> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-        .map_err(|_| anyhow::anyhow!("the bundled font could not be loaded"))
+        .map_err(|_| PlotError::Input("the bundled font could not be loaded".into()))
+}
+
+fn read(path: &Path) -> Result<String, PlotError> {
+    std::fs::read_to_string(path).map_err(|e| PlotError::Input(format!("reading {}: {e}", path.display())))
 }
 
 /// Reads a batch directory.
-pub fn load(dir: &Path) -> anyhow::Result<PlotData> {
+pub fn load(dir: &Path) -> Result<PlotData, PlotError> {
     let path = dir.join("trials.csv");
-    let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let rows = trials_csv::parse(&text, &path.display().to_string()).map_err(anyhow::Error::msg)?;
+    let text = read(&path)?;
+    let rows = trials_csv::parse(&text, &path.display().to_string()).map_err(PlotError::Input)?;
     let manifest = std::fs::read_to_string(dir.join("manifest.json"))
         .ok()
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
@@ -70,7 +74,9 @@ pub fn load(dir: &Path) -> anyhow::Result<PlotData> {
                 Some((Ok(policy), Ok(g))) => {
                     bars.push(PolicyBar { agent: c[0].to_string(), policy, class: c[2].to_string(), g })
                 }
-                _ => anyhow::bail!("first_step_values.csv line {}: malformed: {line:?}", i + 1),
+                _ => {
+                    return Err(PlotError::Input(format!("first_step_values.csv line {}: malformed: {line:?}", i + 1)))
+                }
             }
         }
     }
@@ -78,24 +84,25 @@ pub fn load(dir: &Path) -> anyhow::Result<PlotData> {
 }
 
 /// Writes every figure as `NAME.svg` and `NAME.png` into `out`; returns the files written.
-pub fn plot_dir(dir: &Path, out: &Path) -> anyhow::Result<Vec<PathBuf>> {
+pub fn plot_dir(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, PlotError> {
     let data = load(dir)?;
     register_font()?;
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    std::fs::create_dir_all(out).map_err(|e| PlotError::Input(format!("creating {}: {e}", out.display())))?;
+    let draw_err = |file: &Path, e: &dyn std::fmt::Display| PlotError::Draw { file: file.to_path_buf(), message: e.to_string() };
     let mut written = Vec::new();
     macro_rules! both {
         ($name:expr, $w:expr, $h:expr, $f:path) => {{
             let svg = out.join(format!("{}.svg", $name));
             {
                 let root = SVGBackend::new(&svg, ($w, $h)).into_drawing_area();
-                $f(&root, &data).map_err(|e| anyhow::anyhow!("{}: {e}", svg.display()))?;
-                root.present().map_err(|e| anyhow::anyhow!("{}: {e}", svg.display()))?;
+                $f(&root, &data).map_err(|e| draw_err(&svg, &e))?;
+                root.present().map_err(|e| draw_err(&svg, &e))?;
             }
             let png = out.join(format!("{}.png", $name));
             {
                 let root = BitMapBackend::new(&png, ($w, $h)).into_drawing_area();
-                $f(&root, &data).map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
-                root.present().map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+                $f(&root, &data).map_err(|e| draw_err(&png, &e))?;
+                root.present().map_err(|e| draw_err(&png, &e))?;
             }
             written.push(svg);
             written.push(png);
