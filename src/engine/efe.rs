@@ -48,16 +48,14 @@ struct FactorTrie {
 }
 
 impl FactorTrie {
+    /// Forgets the nodes; buffers keep their capacity and are overwritten, never re-zeroed.
     fn reset(&mut self, size: usize, n_modalities: usize) {
         self.size = size;
         self.parent.clear();
         self.key.clear();
         self.action.clear();
-        self.beliefs.clear();
-        self.mass.clear();
         self.summary_len.resize(n_modalities, 0);
         self.summaries.resize_with(n_modalities, Vec::new);
-        self.summaries.iter_mut().for_each(Vec::clear);
         self.ones_summary.resize_with(n_modalities, Vec::new);
     }
 
@@ -146,6 +144,13 @@ pub fn evaluate_policies(
     values
 }
 
+/// Makes `v` at least `n` long without touching the elements it keeps.
+fn ensure_len<T: Copy + Default>(v: &mut Vec<T>, n: usize) {
+    if v.len() < n {
+        v.resize(n, T::default());
+    }
+}
+
 fn build_factor_tries(
     model: &GenerativeModel,
     posterior: &Beliefs,
@@ -159,8 +164,7 @@ fn build_factor_tries(
     let n_f = sizes.len();
     let likelihoods = model.likelihoods();
     ws.factors.resize_with(n_f, FactorTrie::default);
-    ws.paths.clear();
-    ws.paths.resize(policies.len() * depth * n_f, 0);
+    ensure_len(&mut ws.paths, policies.len() * depth * n_f);
     for (f, (trie, b)) in ws.factors.iter_mut().zip(model.transitions()).enumerate() {
         trie.reset(sizes[f], likelihoods.len());
         trie.parent.push(u32::MAX);
@@ -176,15 +180,15 @@ fn build_factor_tries(
         }
         // Beliefs, in creation order (parents first).
         let n_nodes = trie.parent.len();
-        trie.beliefs.resize(n_nodes * trie.size, 0.0);
+        ensure_len(&mut trie.beliefs, n_nodes * trie.size);
         trie.beliefs[..trie.size].copy_from_slice(&posterior[f]);
-        trie.mass.resize(n_nodes, 0.0);
-        trie.mass[0] = posterior[f].iter().sum();
+        ensure_len(&mut trie.mass, n_nodes);
+        trie.mass[0] = crate::numeric::sum(&posterior[f]);
         for node in 1..n_nodes {
             let (done, rest) = trie.beliefs.split_at_mut(node * trie.size);
             let p = trie.parent[node] as usize;
             b.propagate(trie.action[node], &done[p * trie.size..(p + 1) * trie.size], &mut rest[..trie.size]);
-            trie.mass[node] = rest[..trie.size].iter().sum();
+            trie.mass[node] = crate::numeric::sum(&rest[..trie.size]);
         }
         // Summaries of every node, per modality.
         for (g, a) in likelihoods.iter().enumerate() {
@@ -195,7 +199,7 @@ fn build_factor_tries(
             }
             let linear = a.summary_is_linear(f);
             let mut all = std::mem::take(&mut trie.summaries[g]);
-            all.resize(n_nodes * len, 0.0);
+            ensure_len(&mut all, n_nodes * len);
             if linear {
                 ws.ones.clear();
                 ws.ones.resize(trie.size, 1.0);

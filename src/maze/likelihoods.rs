@@ -9,7 +9,7 @@
 
 use crate::engine::likelihood::risk_of;
 use crate::engine::Likelihood;
-use crate::numeric::{dot, ln_eps, LN_EPS, P0};
+use crate::numeric::{dot, ln_eps, sum, LN_EPS, P0};
 use super::salience::Pair;
 
 const OWN: usize = 0;
@@ -62,8 +62,8 @@ impl Likelihood for OwnPosition {
         if o == s[OWN] { self.ln_on } else { self.ln_off }
     }
     fn predict(&self, x: &[&[f64]], q: &mut [f64]) -> f64 {
-        let own_mass: f64 = x[OWN].iter().sum();
-        let rest = x[CTX].iter().sum::<f64>() * x[OTHER].iter().sum::<f64>();
+        let own_mass = sum(x[OWN]);
+        let rest = sum(x[CTX]) * sum(x[OTHER]);
         for (qo, &xo) in q.iter_mut().zip(x[OWN]) {
             *qo = (self.off * own_mass + (self.on - self.off) * xo) * rest;
         }
@@ -77,24 +77,38 @@ impl Likelihood for OwnPosition {
     }
     /// `[Σ_o r ln(r + ε), Σ_o r]` with `r[o] = Σ_s A1[o|s] x(s)`.
     fn summarise(&self, _factor: usize, x: &[f64], out: &mut [f64]) {
-        let mass: f64 = x.iter().sum();
+        let mass = sum(x);
         let (mut rl, mut rs) = (0.0, 0.0);
+        // Cells that only received the uniform leak share bit-identical values: reuse their log.
+        let mut seen = [(f64::NAN, 0.0); 4];
+        let mut next = 0;
         for &xo in x {
             let r = self.off * mass + (self.on - self.off) * xo;
-            rl += r * ln_eps(r);
+            let ln_r = match seen.iter().find(|(v, _)| *v == r) {
+                Some(&(_, l)) => l,
+                None => {
+                    let l = ln_eps(r);
+                    seen[next] = (r, l);
+                    next = (next + 1) % seen.len();
+                    l
+                }
+            };
+            rl += r * ln_r;
             rs += r;
         }
         out[0] = rl;
         out[1] = rs;
     }
     fn expected_terms(&self, x: &[&[f64]], summaries: &[&[f64]], ln_c: &[f64], _q: &mut [f64]) -> (f64, f64) {
-        let (own, sum) = (x[OWN], summaries[OWN]);
-        let own_mass: f64 = own.iter().sum();
-        let m = x[CTX].iter().sum::<f64>() * x[OTHER].iter().sum::<f64>();
+        let (own, summary) = (x[OWN], summaries[OWN]);
+        let own_mass = sum(own);
+        let m = sum(x[CTX]) * sum(x[OTHER]);
         // q = m·r with m = 1 up to rounding: ln(m r + ε) = ln r + ln m + O(ε |m − 1| / r).
-        let c_total: f64 = ln_c.iter().sum();
+        let c_total = sum(ln_c);
         let r_dot_c = self.off * own_mass * c_total + (self.on - self.off) * dot(own, ln_c);
-        let risk = m * (sum[0] + m.ln() * sum[1]) - m * r_dot_c;
+        // ln m for m = 1 ± rounding: the series is exact there and cheaper than ln.
+        let ln_m = if (m - 1.0).abs() < SERIES_LIMIT { ln1p_small(m - 1.0) } else { m.ln() };
+        let risk = m * (summary[0] + ln_m * summary[1]) - m * r_dot_c;
         (risk, self.h * own_mass * m)
     }
 }
@@ -166,7 +180,7 @@ impl Likelihood for OtherPosition {
         let mut sums = vec![0.0; 3 * n];
         self.summarise(OWN, x[OWN], &mut sums);
         let (y, w, hh) = (&sums[..n], &sums[n..2 * n], &sums[2 * n..]);
-        let (other, ctx_mass) = (x[OTHER], x[CTX].iter().sum::<f64>());
+        let (other, ctx_mass) = (x[OTHER], sum(x[CTX]));
         let base = dot(other, y);
         for (o, qo) in q.iter_mut().enumerate() {
             *qo = ctx_mass * (base + other[o] * w[o]);
@@ -200,10 +214,10 @@ impl Likelihood for OtherPosition {
     }
     fn expected_terms(&self, x: &[&[f64]], summaries: &[&[f64]], ln_c: &[f64], q: &mut [f64]) -> (f64, f64) {
         let n = self.n;
-        let sum = summaries[OWN];
-        let (y, w, hh) = (&sum[..n], &sum[n..2 * n], &sum[2 * n..3 * n]);
+        let s = summaries[OWN];
+        let (y, w, hh) = (&s[..n], &s[n..2 * n], &s[2 * n..3 * n]);
         let other = x[OTHER];
-        let ctx_mass: f64 = x[CTX].iter().sum();
+        let ctx_mass = sum(x[CTX]);
         let reference = ctx_mass * dot(other, y);
         if !(reference > 0.0 && reference.is_finite()) {
             let neg_entropy = self.predict(x, q);
@@ -211,11 +225,12 @@ impl Likelihood for OtherPosition {
         }
         // q[o] + ε = R (1 + u_o): most outcomes sit within 1% of R, where ln1p is a series.
         let ln_ref = reference.ln();
+        let inv_ref = 1.0 / reference;
         let mut risk = 0.0;
         for o in 0..n {
             let extra = ctx_mass * other[o] * w[o];
             let qo = reference + extra;
-            let u = (extra + LN_EPS) / reference;
+            let u = (extra + LN_EPS) * inv_ref;
             let ln_q = if u.abs() < SERIES_LIMIT { ln_ref + ln1p_small(u) } else { ln_eps(qo) };
             risk += qo * (ln_q - ln_c[o]);
         }
@@ -309,7 +324,7 @@ impl Likelihood for JointGoalCue {
     }
     fn predict(&self, x: &[&[f64]], q: &mut [f64]) -> f64 {
         let (own, ctx, other) = (x[OWN], x[CTX], x[OTHER]);
-        let pos_mass = own.iter().sum::<f64>() * other.iter().sum::<f64>();
+        let pos_mass = sum(own) * sum(other);
         if self.uniform {
             let ctx_mass: f64 = ctx.iter().sum();
             q.iter_mut().for_each(|v| *v = self.hit[0] * ctx_mass * pos_mass);
@@ -380,7 +395,7 @@ impl Likelihood for JointGoalCue {
         };
         let (own, ctx, other) = (x[OWN], x[CTX], x[OTHER]);
         let n = self.n;
-        let pos_mass = own.iter().sum::<f64>() * other.iter().sum::<f64>();
+        let pos_mass = sum(own) * sum(other);
         let (so, sx) = (summaries[OWN], summaries[OTHER]);
         let k_minus_1 = self.n_ctx as f64 - 1.0;
         let (mut base, mut ambiguity) = (0.0, 0.0);
@@ -459,7 +474,7 @@ impl Likelihood for TaskOutcome {
         self.ln_cols[self.kind(s)][o]
     }
     fn predict(&self, x: &[&[f64]], q: &mut [f64]) -> f64 {
-        let rest = x[CTX].iter().sum::<f64>() * x[OTHER].iter().sum::<f64>();
+        let rest = sum(x[CTX]) * sum(x[OTHER]);
         let mut by_kind = [0.0; 3];
         for (s, &w) in x[OWN].iter().enumerate() {
             by_kind[self.default_by_own[s] as usize] += w;
@@ -474,5 +489,29 @@ impl Likelihood for TaskOutcome {
             *qo = (0..3).map(|k| weights[k] * self.cols[k][o]).sum();
         }
         (0..3).map(|k| weights[k] * self.h[k]).sum()
+    }
+    fn summary_len(&self, factor: usize) -> usize {
+        if factor == OWN { 3 } else { 0 }
+    }
+    /// Own-position mass on cells of each default column kind (lose, neutral, win).
+    fn summarise(&self, _factor: usize, x: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|v| *v = 0.0);
+        for (s, &w) in x.iter().enumerate() {
+            out[self.default_by_own[s] as usize] += w;
+        }
+    }
+    fn expected_terms(&self, x: &[&[f64]], summaries: &[&[f64]], ln_c: &[f64], q: &mut [f64]) -> (f64, f64) {
+        let rest = sum(x[CTX]) * sum(x[OTHER]);
+        let by_kind = summaries[OWN];
+        let mut weights = [by_kind[0] * rest, by_kind[1] * rest, by_kind[2] * rest];
+        for &(s, c, o) in &self.wins {
+            let w = x[OWN][s] * x[CTX][c] * x[OTHER][o];
+            weights[self.default_by_own[s] as usize] -= w;
+            weights[Outcome::Win as usize] += w;
+        }
+        for (o, qo) in q.iter_mut().enumerate() {
+            *qo = (0..3).map(|k| weights[k] * self.cols[k][o]).sum();
+        }
+        (risk_of(q, ln_c), (0..3).map(|k| weights[k] * self.h[k]).sum())
     }
 }
