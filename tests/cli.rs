@@ -35,7 +35,13 @@ fn simulate_is_byte_identical_whatever_the_thread_count() {
     let (a, b) = (tmp("t1"), tmp("t2"));
     simulate("sim2_leader_red.yaml", &a, &["--runs", "7", "--trials", "4", "--seed", "42", "--steps", "--threads", "1"]);
     simulate("sim2_leader_red.yaml", &b, &["--runs", "7", "--trials", "4", "--seed", "42", "--steps", "--threads", "2"]);
-    for f in ["trials.csv", "steps.jsonl", "first_step_values.csv"] {
+    let sweep = std::fs::read_to_string(a.join("signalling_sweep.csv")).unwrap();
+    assert_eq!(sweep.lines().count(), 1 + 14, "the leader's sweep over MODEL.md §13.2's grid");
+    assert!(sweep.contains("-145.961") || sweep.lines().any(|l| l.starts_with("0.3,") && l.contains(",-145.96")), "{sweep}");
+    let figs = a.join("figures");
+    ok(bin().arg("plot").arg(&a).arg("--out").arg(&figs).output().unwrap());
+    assert!(std::fs::read_to_string(figs.join("signalling_sweep.svg")).unwrap().contains("<svg"));
+    for f in ["trials.csv", "steps.jsonl", "first_step_values.csv", "signalling_sweep.csv"] {
         let (x, y) = (std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap());
         assert!(!x.is_empty() && x == y, "{f} differs between 1 and 2 threads");
     }

@@ -1,10 +1,10 @@
 use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
-use interactive_inference::analysis::first_step;
+use interactive_inference::analysis::{first_step, signalling_sweep, SWEEP_GRID};
 use interactive_inference::batch::run_batch;
 use interactive_inference::config;
 use interactive_inference::maze::policies::policy_table;
-use interactive_inference::maze::Seat;
+use interactive_inference::maze::{Role, Seat};
 use interactive_inference::metrics::{plan_classes, trial_metrics};
 use interactive_inference::output::{manifest, steps_jsonl, trials_csv};
 use std::fmt::Write as _;
@@ -97,6 +97,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         files.push("steps.jsonl");
     }
     write("first_step_values.csv", &first_step_csv(exp)?)?;
+    if let Some(seat) = Seat::BOTH.into_iter().find(|&s| exp.agent(s).role == Role::Leader) {
+        write("signalling_sweep.csv", &sweep_csv(exp, seat)?)?;
+        files.push("signalling_sweep.csv");
+    }
     files.push("manifest.json");
     let command: Vec<String> = std::env::args().collect();
     write("manifest.json", &manifest::manifest_json(&cfg, &command, seed, runs, &files)?)?;
@@ -129,6 +133,19 @@ fn first_step_csv(exp: &interactive_inference::dyad::Experiment) -> anyhow::Resu
                 fs.decision.pi[i]
             );
         }
+    }
+    Ok(s)
+}
+
+/// The leader's signalling sweep (MODEL.md §13.2, Fig. 7B).
+fn sweep_csv(exp: &interactive_inference::dyad::Experiment, seat: Seat) -> anyhow::Result<String> {
+    let mut s = String::from("a,entropy_bits,softmax_long,posterior_long,best_long_g,best_short_g,best_plan,precision\n");
+    for r in signalling_sweep(exp, seat, &SWEEP_GRID)? {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{}",
+            r.a, r.entropy_bits, r.softmax_long, r.posterior_long, r.best_long_g, r.best_short_g, r.best_plan, r.precision
+        );
     }
     Ok(s)
 }

@@ -271,3 +271,32 @@ pub fn policy_values<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &Plot
     }
     Ok(())
 }
+
+/// Fig. 7B (MODEL.md §13.2): the leader's probability of a long (signalling) plan against the
+/// entropy of its belief, for beliefs on both sides of a = 0.5.
+pub fn signalling_sweep<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotData) -> Res<DB> {
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(root)
+        .caption(format!("Leader's signalling vs belief entropy (t = 1) — {}", d.name), ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(34)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.25..1.02, 0.0..1.02)?;
+    chart.configure_mesh().x_desc("entropy of the leader's belief (bits)").y_desc("P(long plan)").draw()?;
+    let series = [
+        ("Σ softmax(G), precision 1 (authors' M8), a ≤ 0.5", 2usize, false, RGBColor(200, 120, 0)),
+        ("posterior with the model's precision, a ≤ 0.5", 3, false, RGBColor(30, 90, 220)),
+        ("Σ softmax(G), a > 0.5 (follower believed to go to the other goal)", 2, true, RGBColor(150, 150, 150)),
+    ];
+    for (name, col, other_side, colour) in series {
+        let mut pts: Vec<(f64, f64)> = d.sweep.iter().filter(|r| (r[0] > 0.5) == other_side).map(|r| (r[1], r[col])).collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))?
+            .label(name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
+        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
+    }
+    chart.configure_series_labels().position(SeriesLabelPosition::UpperLeft).background_style(WHITE.mix(0.8)).border_style(BLACK).draw()?;
+    Ok(())
+}

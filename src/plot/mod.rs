@@ -40,6 +40,8 @@ pub struct PlotData {
     pub bars: Vec<PolicyBar>,
     /// Trials with a scheduled change of mind (Fig. 3's green bars).
     pub changes_of_mind: Vec<usize>,
+    /// The leader's signalling sweep: (a, entropy, Σ softmax long, posterior long).
+    pub sweep: Vec<[f64; 4]>,
 }
 
 fn register_font() -> Result<(), PlotError> {
@@ -80,7 +82,17 @@ pub fn load(dir: &Path) -> Result<PlotData, PlotError> {
             }
         }
     }
-    Ok(PlotData { name, trials: summarize(&rows), runs: run_summaries(&rows), rows, bars, changes_of_mind })
+    let mut sweep = Vec::new();
+    if let Ok(t) = std::fs::read_to_string(dir.join("signalling_sweep.csv")) {
+        for (i, line) in t.lines().enumerate().skip(1) {
+            let v: Vec<f64> = line.split(',').take(4).filter_map(|c| c.parse().ok()).collect();
+            let row: [f64; 4] = v
+                .try_into()
+                .map_err(|_| PlotError::Input(format!("signalling_sweep.csv line {}: malformed: {line:?}", i + 1)))?;
+            sweep.push(row);
+        }
+    }
+    Ok(PlotData { name, trials: summarize(&rows), runs: run_summaries(&rows), rows, bars, changes_of_mind, sweep })
 }
 
 /// Writes every figure as `NAME.svg` and `NAME.png` into `out`; returns the files written.
@@ -117,6 +129,9 @@ pub fn plot_dir(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, PlotError> {
     both!("epistemic_vs_pragmatic", 1000, 420, figures::epistemic_vs_pragmatic);
     if !data.bars.is_empty() {
         both!("policy_values", 1000, 760, figures::policy_values);
+    }
+    if !data.sweep.is_empty() {
+        both!("signalling_sweep", 900, 480, figures::signalling_sweep);
     }
     Ok(written)
 }
