@@ -167,3 +167,50 @@ proptest! {
         }
     }
 }
+
+/// Every variant switch runs whole trials end to end and keeps the engine's invariants.
+#[test]
+fn every_variant_runs_whole_trials() {
+    use interactive_inference::engine::{EfeTerms, LikelihoodConditioning, PolicyFilter, StatePrior};
+    use interactive_inference::maze::{likelihoods::WrongMass, salience::CueOwnSalience, CueKind};
+    let base = interactive_inference::config::load(&std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("config/sim2_leader_red.yaml")).unwrap();
+    let variants: Vec<(&str, Box<dyn Fn(&mut ModelVariant)>)> = vec![
+        ("ln_of_bx", Box::new(|v: &mut ModelVariant| v.state_prior = StatePrior::LnOfBx)),
+        ("posterior_mean_field", Box::new(|v: &mut ModelVariant| v.likelihood_conditioning = LikelihoodConditioning::PosteriorMeanField)),
+        ("full_history", Box::new(|v: &mut ModelVariant| v.policy_filter = PolicyFilter::FullHistory)),
+        ("risk_only", Box::new(|v: &mut ModelVariant| v.efe = EfeTerms::RiskOnly)),
+        ("uniform", Box::new(|v: &mut ModelVariant| v.a3 = CueKind::Uniform)),
+        ("unsharpened", Box::new(|v: &mut ModelVariant| v.a3_own_salience = CueOwnSalience::Unsharpened)),
+        ("spread", Box::new(|v: &mut ModelVariant| v.a2_wrong_mass = WrongMass::Spread)),
+    ];
+    for (name, set) in variants {
+        let mut exp = base.experiment.clone();
+        set(&mut exp.variant);
+        exp.trials = 4;
+        let records = run_trials(&exp, &mut SeededDraws::new(3, 1)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(records.len(), 4, "{name}");
+        for r in &records {
+            for steps in &r.play.steps {
+                for s in steps {
+                    let d = &s.decision;
+                    for x in &d.posterior {
+                        assert!((x.iter().sum::<f64>() - 1.0).abs() < 1e-9, "{name}: posterior not normalised");
+                    }
+                    assert!(d.values.iter().all(|v| v.g.is_finite() && (v.g + v.risk + v.ambiguity).abs() < 1e-9), "{name}");
+                    if !d.allowed.is_empty() {
+                        assert!((d.action_marginal.iter().sum::<f64>() - 1.0).abs() < 1e-9, "{name}");
+                    }
+                }
+            }
+            for a in &r.agents {
+                assert!((a.next_belief.iter().sum::<f64>() - 1.0).abs() < 1e-12, "{name}");
+            }
+        }
+        // The variant changes what the agents compute.
+        let reference = run_trials(&{ let mut e = base.experiment.clone(); e.trials = 4; e }, &mut SeededDraws::new(3, 1)).unwrap();
+        let differs = records.iter().zip(&reference).any(|(a, b)| a.play.steps[0][0].decision.values != b.play.steps[0][0].decision.values
+            || a.play.steps[0].len() != b.play.steps[0].len()
+            || a.play.steps[0].iter().zip(&b.play.steps[0]).any(|(x, y)| x.decision.posterior != y.decision.posterior));
+        assert!(differs, "{name}: the switch had no effect");
+    }
+}
