@@ -70,3 +70,17 @@ pub enum PlotError {
         message: String,
     },
 }
+
+/// A message could not be encoded or decoded, or was rejected.
+#[derive(Debug, Error)]
+pub enum InterfaceError {
+    /// CDR encoding failed.
+    #[error("CDR encoding failed: {0}")]
+    Encode(String),
+    /// The bytes are not a valid CDR message of the expected type.
+    #[error("malformed message: {0}")]
+    Decode(String),
+    /// The message decoded but is out of range, stale or from an unknown sender.
+    #[error("rejected message: {0}")]
+    Rejected(String),
+}

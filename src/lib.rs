@@ -14,6 +14,7 @@
 //! | dyad protocol and runs | [`dyad`], [`batch`] | none (threads only) |
 //! | analyses | [`metrics`], [`summary`], [`analysis`] | none |
 //! | edges | [`config`], [`output`], [`trace`], [`plot`], the CLI binary | files |
+//! | ROS 2 interface (messages, CDR, validation; no DDS) | [`interface`] | none |
 //!
 //! ## Where the paper's equations live
 //!
@@ -69,6 +70,7 @@ pub mod config;
 pub mod dyad;
 pub mod engine;
 pub mod error;
+pub mod interface;
 pub mod maze;
 pub mod metrics;
 pub mod numeric;

@@ -1,0 +1,12 @@
+//! The ROS 2 interface of the project: message types mirroring `msg/*.msg` (the source of
+//! truth), their CDR encoding (XCDR1, little endian, as rmw and RustDDS use on the wire and
+//! rosbag2 stores), and validation of messages received from untrusted peers.
+//!
+//! No DDS here: the nodes wire these types to topics.
+
+pub mod cdr;
+pub mod msg_def;
+pub mod msgs;
+
+pub use cdr::{decode, encode};
+pub use msgs::{AgentAction, AgentDiagnostics, MazeLayout, RosMessage, Time, TrialOutcome, WorldState};
