@@ -32,50 +32,71 @@ pub trait DrawSource {
     fn reset_uniforms(&mut self) -> Result<[f64; 2], SimError>;
 }
 
-/// Every draw from one ChaCha20 stream: key from `seed` (via `SeedableRng::seed_from_u64`),
-/// stream number = run number, so runs are independent and reproducible whatever the number
-/// of threads. A categorical draw takes one uniform `r` in [0, 1) and returns the first index
-/// with `r < cumsum(p)`, like the reference.
+/// Seeded draws split by owner, so that a distributed run (world node + agent nodes) can make
+/// exactly the same draws as an offline one:
+/// - the **world** stream draws every agent's next own position (`state`, factor 0) and
+///   own-position observation (`observation`, modality 0), in seat order;
+/// - each **agent** stream draws everything private to that agent: follower goal, exchange
+///   resample, action, the other factors and modalities, and its failure-reset uniform.
+///
+/// Streams are ChaCha20 with key `SeedableRng::seed_from_u64(seed)` and stream number
+/// `3·run + k` (k = 0 world, 1 white, 2 grey). Runs are independent and reproducible whatever the
+/// number of threads. A categorical draw takes one uniform `r` in [0, 1) and returns the first
+/// index with `r < cumsum(p)`, like the reference.
 #[derive(Debug, Clone)]
 pub struct SeededDraws {
-    rng: ChaCha20Rng,
+    world: ChaCha20Rng,
+    agents: [ChaCha20Rng; 2],
+}
+
+/// The ChaCha20 stream of run `run` for owner `k` (0 world, 1 white, 2 grey).
+pub fn stream(seed: u64, run: u64, k: u64) -> ChaCha20Rng {
+    let mut rng = ChaCha20Rng::seed_from_u64(seed);
+    rng.set_stream(run.wrapping_mul(3).wrapping_add(k));
+    rng
+}
+
+/// The reference's categorical draw from one uniform (rounding can leave Σp a hair below `r`:
+/// then the last index with mass).
+pub fn categorical(rng: &mut ChaCha20Rng, p: &[f64]) -> usize {
+    let r: f64 = rng.random();
+    first_index_below_cumsum(p, r).or_else(|| p.iter().rposition(|&v| v > 0.0)).unwrap_or(0)
 }
 
 impl SeededDraws {
-    /// The stream for run `run` of a batch seeded with `seed`.
+    /// The streams of run `run` of a batch seeded with `seed`.
     pub fn new(seed: u64, run: u64) -> Self {
-        let mut rng = ChaCha20Rng::seed_from_u64(seed);
-        rng.set_stream(run);
-        Self { rng }
+        Self { world: stream(seed, run, 0), agents: [stream(seed, run, 1), stream(seed, run, 2)] }
     }
 
-    fn categorical(&mut self, p: &[f64]) -> usize {
-        let r: f64 = self.rng.random();
-        // Rounding can leave Σp a hair below r; fall back to the last index with mass.
-        first_index_below_cumsum(p, r)
-            .or_else(|| p.iter().rposition(|&v| v > 0.0))
-            .unwrap_or(0)
+    fn agent(&mut self, seat: Seat) -> &mut ChaCha20Rng {
+        &mut self.agents[seat.index()]
     }
 }
 
 impl DrawSource for SeededDraws {
-    fn goal(&mut self, _seat: Seat, belief: &[f64]) -> Result<usize, SimError> {
-        Ok(self.categorical(belief))
+    fn goal(&mut self, seat: Seat, belief: &[f64]) -> Result<usize, SimError> {
+        Ok(categorical(self.agent(seat), belief))
     }
-    fn exchange(&mut self, _seat: Seat, _t: usize, p: &[f64]) -> Result<usize, SimError> {
-        Ok(self.categorical(p))
+    fn exchange(&mut self, seat: Seat, _t: usize, p: &[f64]) -> Result<usize, SimError> {
+        Ok(categorical(self.agent(seat), p))
     }
-    fn action(&mut self, _seat: Seat, _t: usize, p: &[f64], default: usize) -> Result<usize, SimError> {
-        let r: f64 = self.rng.random();
+    fn action(&mut self, seat: Seat, _t: usize, p: &[f64], default: usize) -> Result<usize, SimError> {
+        let r: f64 = self.agent(seat).random();
         Ok(first_index_below_cumsum(p, r).unwrap_or(default))
     }
-    fn state(&mut self, _seat: Seat, _t: usize, _factor: usize, p: &[f64]) -> Result<usize, SimError> {
-        Ok(self.categorical(p))
+    fn state(&mut self, seat: Seat, _t: usize, factor: usize, p: &[f64]) -> Result<usize, SimError> {
+        let rng = if factor == OWN_POSITION { &mut self.world } else { self.agent(seat) };
+        Ok(categorical(rng, p))
     }
-    fn observation(&mut self, _seat: Seat, _t: usize, _m: usize, p: &[f64]) -> Result<usize, SimError> {
-        Ok(self.categorical(p))
+    fn observation(&mut self, seat: Seat, _t: usize, modality: usize, p: &[f64]) -> Result<usize, SimError> {
+        let rng = if modality == OWN_POSITION { &mut self.world } else { self.agent(seat) };
+        Ok(categorical(rng, p))
     }
     fn reset_uniforms(&mut self) -> Result<[f64; 2], SimError> {
-        Ok([self.rng.random(), self.rng.random()])
+        Ok([self.agents[0].random(), self.agents[1].random()])
     }
 }
+
+/// Factor 0 and modality 0 of a maze agent: its own position, which the world owns.
+const OWN_POSITION: usize = 0;

@@ -8,8 +8,9 @@ pub const GIT_REVISION: Option<&str> = option_env!("INTERACTIVE_INFERENCE_GIT_RE
 
 /// Description of the random streams, written into every manifest.
 pub const RNG_DESCRIPTION: &str = "ChaCha20 (rand_chacha 0.9); key = SeedableRng::seed_from_u64(seed); \
-stream = run number (1-based); uniform f64 in [0,1) via rand::Rng::random; categorical draws take the \
-first index with r < cumsum(p)";
+three streams per run (1-based): 3*run+0 world (each agent's next own position and own-position \
+observation, seat order), 3*run+1 white and 3*run+2 grey (every other draw of that agent); uniform f64 \
+in [0,1) via rand::Rng::random; categorical draws take the first index with r < cumsum(p)";
 
 #[derive(Serialize)]
 struct Manifest<'a> {
