@@ -21,7 +21,7 @@ fn samples() -> (MazeLayout, WorldState, AgentAction, AgentDiagnostics, TrialOut
         agent_names: vec!["white".into(), "grey".into()],
         agent_starts: vec![19, 3],
     };
-    let state = WorldState { stamp, run: 3, trial: 7, step: 2, cells: vec![15, 7], last_moves: vec![3, 4] };
+    let state = WorldState { stamp, run: 3, trial: 7, step: 2, cells: vec![15, 7], observed_cells: vec![15, 7], last_moves: vec![3, 4] };
     let action = AgentAction { stamp, agent: "grey".into(), run: 3, trial: 7, step: 2, r#move: 4, predicted_other_move: 3 };
     let mut marginal = [0.0; 25];
     marginal[13] = 0.75;
@@ -134,6 +134,7 @@ fn malformed_bytes_are_errors_not_panics() {
     assert!(decode::<WorldState>(&big_endian).is_err());
     let mut huge = bytes.clone();
     // header 0..4, stamp 4..12, run, trial, step 12..24, then the length of `cells`.
+    assert_eq!(&bytes[24..28], &2u32.to_le_bytes());
     huge[24..28].copy_from_slice(&u32::MAX.to_le_bytes());
     assert!(decode::<WorldState>(&huge).is_err());
     for seed in 0..200u32 {
@@ -168,6 +169,8 @@ fn out_of_range_stale_and_unknown_messages_are_rejected() {
         WorldState { cells: vec![0, 3], ..state.clone() },
         WorldState { cells: vec![3], ..state.clone() },
         WorldState { last_moves: vec![1, 7], ..state.clone() },
+        WorldState { observed_cells: vec![15], ..state.clone() },
+        WorldState { observed_cells: vec![15, 30], ..state.clone() },
     ] {
         assert!(s.validate(&e).is_err(), "{s:?}");
     }

@@ -74,6 +74,8 @@ pub struct WorldState {
     pub step: u32,
     /// Cells per agent.
     pub cells: Vec<u16>,
+    /// Own-position observations per agent.
+    pub observed_cells: Vec<u16>,
     /// Moves executed at the previous step (0 at step 1).
     pub last_moves: Vec<u8>,
 }
@@ -210,10 +212,15 @@ impl WorldState {
     /// Accepts only a state with one valid cell and move per agent.
     pub fn validate(&self, e: &Expectation<'_>) -> Result<(), InterfaceError> {
         let n = e.agents.len();
-        if self.cells.len() != n || self.last_moves.len() != n {
-            return Err(reject(&format!("{} cells and {} moves for {n} agents", self.cells.len(), self.last_moves.len())));
+        if self.cells.len() != n || self.observed_cells.len() != n || self.last_moves.len() != n {
+            return Err(reject(&format!(
+                "{} cells, {} observations and {} moves for {n} agents",
+                self.cells.len(),
+                self.observed_cells.len(),
+                self.last_moves.len()
+            )));
         }
-        if let Some(c) = self.cells.iter().find(|&&c| c == 0 || usize::from(c) > e.n_cells) {
+        if let Some(c) = self.cells.iter().chain(&self.observed_cells).find(|&&c| c == 0 || usize::from(c) > e.n_cells) {
             return Err(reject(&format!("cell {c} is not 1..{}", e.n_cells)));
         }
         if let Some(m) = self.last_moves.iter().find(|&&m| m > 5) {
