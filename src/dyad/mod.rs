@@ -1,10 +1,12 @@
 //! The dyad: lock-step interaction, trials and runs (MODEL.md §8-10).
 
+pub mod agent_runtime;
 pub mod belief_update;
 pub mod draws;
 pub mod experiment;
 pub mod run;
 pub mod trial;
+pub mod world;
 
 pub use belief_update::BetweenTrialParams;
 pub use draws::{DrawSource, SeededDraws};
