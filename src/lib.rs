@@ -76,5 +76,6 @@ pub mod metrics;
 pub mod numeric;
 pub mod output;
 pub mod plot;
+pub mod ros_args;
 pub mod summary;
 pub mod trace;

@@ -28,8 +28,8 @@ pub trait DrawSource {
     fn state(&mut self, seat: Seat, t: usize, factor: usize, p: &[f64]) -> Result<usize, SimError>;
     /// The generative process's next observation of `modality`.
     fn observation(&mut self, seat: Seat, t: usize, modality: usize, p: &[f64]) -> Result<usize, SimError>;
-    /// The two uniforms drawn after a failed trial (follower resets).
-    fn reset_uniforms(&mut self) -> Result<[f64; 2], SimError>;
+    /// The uniform an agent draws after a failed trial (a follower resets above 0.7).
+    fn reset_uniform(&mut self, seat: Seat) -> Result<f64, SimError>;
 }
 
 /// Seeded draws split by owner, so that a distributed run (world node + agent nodes) can make
@@ -93,8 +93,8 @@ impl DrawSource for SeededDraws {
         let rng = if modality == OWN_POSITION { &mut self.world } else { self.agent(seat) };
         Ok(categorical(rng, p))
     }
-    fn reset_uniforms(&mut self) -> Result<[f64; 2], SimError> {
-        Ok([self.agents[0].random(), self.agents[1].random()])
+    fn reset_uniform(&mut self, seat: Seat) -> Result<f64, SimError> {
+        Ok(self.agent(seat).random())
     }
 }
 

@@ -1,6 +1,7 @@
 //! The dyad: lock-step interaction, trials and runs (MODEL.md §8-10).
 
 pub mod agent_runtime;
+pub mod agent_session;
 pub mod belief_update;
 pub mod draws;
 pub mod experiment;

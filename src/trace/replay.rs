@@ -172,8 +172,9 @@ impl DrawSource for ForcedDraws<'_> {
         let o = self.step(seat, t)?.o_next.ok_or_else(|| SimError::Draw("o_next missing".into()))?;
         index(o[m], "o_next")
     }
-    fn reset_uniforms(&mut self) -> Result<[f64; 2], SimError> {
-        self.trial()?.reset_draws.ok_or_else(|| SimError::Draw(format!("trial {}: no reset draws", self.trial)))
+    fn reset_uniform(&mut self, seat: Seat) -> Result<f64, SimError> {
+        let draws = self.trial()?.reset_draws.ok_or_else(|| SimError::Draw(format!("trial {}: no reset draws", self.trial)))?;
+        Ok(draws[seat.index()])
     }
 }
 
