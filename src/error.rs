@@ -84,3 +84,23 @@ pub enum InterfaceError {
     #[error("rejected message: {0}")]
     Rejected(String),
 }
+
+/// A ROS 2 node could not start or run.
+#[derive(Debug, Error)]
+pub enum NodeError {
+    /// Context, node, topic or endpoint creation failed, or bad arguments.
+    #[error("setup: {0}")]
+    Setup(String),
+    /// The experiment config is invalid.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The simulation core failed.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// A peer did not appear in time.
+    #[error("timeout: {0}")]
+    Timeout(String),
+    /// Publishing or reading failed, or an output could not be written.
+    #[error("io: {0}")]
+    Io(String),
+}

@@ -73,6 +73,7 @@ pub mod error;
 pub mod interface;
 pub mod maze;
 pub mod metrics;
+pub mod nodes;
 pub mod numeric;
 pub mod output;
 pub mod plot;

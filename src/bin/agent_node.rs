@@ -1,0 +1,17 @@
+//! `agent_node`: one active-inference agent over ROS 2
+//! (`--ros-args --params-file config/X.yaml -p seat:=white|grey`).
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info,rustdds=error,ros2_client=warn")).init();
+    let result = interactive_inference::ros_args::parse(std::env::args().skip(1))
+        .map_err(|e| interactive_inference::error::NodeError::Setup(e))
+        .and_then(|a| interactive_inference::nodes::agent::run(&a));
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("agent_node: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,239 @@
+//! An active-inference agent node for one seat: on each `WorldState` it observes, exchanges,
+//! decides and publishes its `AgentAction` (and `AgentDiagnostics`); on each `TrialOutcome` it
+//! applies the between-trial update. It draws only from its own stream (decision 0002).
+
+use super::world::split_params;
+use super::{default_qos, make_node, now_stamp, topic, topics};
+use crate::dyad::agent_runtime::{AgentRuntime, PartnerView, StepRecord};
+use crate::dyad::agent_session::{is_rebuild_trial, AgentSession};
+use crate::dyad::draws::{categorical, stream};
+use crate::dyad::DrawSource;
+use crate::engine::Workspace;
+use crate::error::{NodeError, SimError};
+use crate::interface::{AgentAction, AgentDiagnostics, TrialOutcome, WorldState};
+use crate::maze::model::factor;
+use crate::maze::{Goal, JointAction, Move, Seat};
+use crate::numeric::first_index_below_cumsum;
+use crate::ros_args::RosArgs;
+use rand::Rng;
+use rand_chacha::ChaCha20Rng;
+use std::collections::VecDeque;
+use std::time::{Duration, Instant};
+
+/// Node parameters besides the experiment's.
+pub const NODE_PARAMS: [&str; 2] = ["seat", "discovery_timeout"];
+
+/// One agent's draws: everything but its own position and own-position observation.
+struct AgentDraws(ChaCha20Rng);
+
+impl DrawSource for AgentDraws {
+    fn goal(&mut self, _: Seat, belief: &[f64]) -> Result<usize, SimError> {
+        Ok(categorical(&mut self.0, belief))
+    }
+    fn exchange(&mut self, _: Seat, _: usize, p: &[f64]) -> Result<usize, SimError> {
+        Ok(categorical(&mut self.0, p))
+    }
+    fn action(&mut self, _: Seat, _: usize, p: &[f64], default: usize) -> Result<usize, SimError> {
+        let r: f64 = self.0.random();
+        Ok(first_index_below_cumsum(p, r).unwrap_or(default))
+    }
+    fn state(&mut self, _: Seat, _: usize, f: usize, p: &[f64]) -> Result<usize, SimError> {
+        if f == factor::OWN {
+            return Err(SimError::Draw("an agent does not draw its own position".into()));
+        }
+        Ok(categorical(&mut self.0, p))
+    }
+    fn observation(&mut self, _: Seat, _: usize, g: usize, p: &[f64]) -> Result<usize, SimError> {
+        if g == 0 {
+            return Err(SimError::Draw("an agent does not draw its own-position observation".into()));
+        }
+        Ok(categorical(&mut self.0, p))
+    }
+    fn reset_uniform(&mut self, _: Seat) -> Result<f64, SimError> {
+        Ok(self.0.random())
+    }
+}
+
+enum Event {
+    State(WorldState),
+    Outcome(TrialOutcome),
+}
+
+impl Event {
+    fn key(&self) -> (u32, u32) {
+        match self {
+            Event::State(s) => (s.run, s.trial),
+            Event::Outcome(o) => (o.run, o.trial),
+        }
+    }
+}
+
+fn diagnostics(seat: Seat, run: usize, trial: usize, s: &StepRecord, ids: &[u16]) -> AgentDiagnostics {
+    let d = &s.decision;
+    let mut belief = [0.0; 4];
+    belief.iter_mut().zip(&d.posterior[factor::CONTEXT]).for_each(|(a, b)| *a = *b);
+    let mut marginal = [0.0; 25];
+    marginal.iter_mut().zip(&d.action_marginal).for_each(|(a, b)| *a = *b);
+    AgentDiagnostics {
+        stamp: now_stamp(),
+        agent: seat.name().to_string(),
+        run: run as u32,
+        trial: trial as u32,
+        step: s.t as u32 + 1,
+        context_belief: belief,
+        precision: d.precision,
+        allowed_policies: d.allowed.iter().map(|&k| ids[k]).collect(),
+        policy_values: d.values.iter().map(|v| v.g).collect(),
+        policy_risk: d.values.iter().map(|v| v.risk).collect(),
+        policy_ambiguity: d.values.iter().map(|v| v.ambiguity).collect(),
+        policy_posterior: d.pi.clone(),
+        action_marginal: marginal,
+        joint_action: s.action as u8 + 1,
+    }
+}
+
+/// Runs one seat for every run and trial of the experiment in `--params-file`.
+pub fn run(args: &RosArgs) -> Result<(), NodeError> {
+    let (params, exp_args) = split_params(args, &NODE_PARAMS);
+    let cfg = exp_args.experiment()?;
+    let exp = &cfg.experiment;
+    let seat = match params.iter().rev().find(|(k, _)| k == "seat").map(|(_, v)| v.as_str()) {
+        Some("white") => Seat::White,
+        Some("grey") => Seat::Grey,
+        other => return Err(NodeError::Setup(format!("-p seat:={}: expected white or grey", other.unwrap_or("<missing>")))),
+    };
+    let discovery_timeout = params
+        .iter()
+        .rev()
+        .find(|(k, _)| k == "discovery_timeout")
+        .and_then(|(_, v)| v.parse::<f64>().ok())
+        .map_or(Duration::from_secs(30), Duration::from_secs_f64);
+    let (_context, mut node) = make_node(args, &format!("{}_agent", seat.name()))?;
+    let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
+    let state_sub = node
+        .create_subscription::<WorldState>(&topic::<WorldState>(&node, args, topics::STATE, &default_qos())?, None)
+        .map_err(|e| io(&e))?;
+    let outcome_sub = node
+        .create_subscription::<TrialOutcome>(&topic::<TrialOutcome>(&node, args, topics::OUTCOME, &default_qos())?, None)
+        .map_err(|e| io(&e))?;
+    let action_pub = node
+        .create_publisher::<AgentAction>(&topic::<AgentAction>(&node, args, topics::ACTION, &default_qos())?, None)
+        .map_err(|e| io(&e))?;
+    let diag_topic = topics::diagnostics(seat.name());
+    let diag_pub = node
+        .create_publisher::<AgentDiagnostics>(&topic::<AgentDiagnostics>(&node, args, &diag_topic, &default_qos())?, None)
+        .map_err(|e| io(&e))?;
+    let executor = smol::Executor::new();
+    executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
+    let ids: Vec<u16> = exp.plans.iter().map(|p| p.id).collect();
+    smol::block_on(executor.run(async {
+        let deadline = Instant::now() + discovery_timeout;
+        while action_pub.get_subscription_count(&node) < 1 || state_sub.get_publisher_count(&node) < 1 {
+            if Instant::now() > deadline {
+                return Err(NodeError::Timeout(format!("no world node matched within {discovery_timeout:?}")));
+            }
+            smol::Timer::after(Duration::from_millis(10)).await;
+        }
+        let mut pending: VecDeque<Event> = VecDeque::new();
+        let (states, outcomes) = (&state_sub, &outcome_sub);
+        let next_event = move |pending: &mut VecDeque<Event>, key: (u32, u32)| {
+            let found = pending.iter().position(|e| e.key() == key).and_then(|i| pending.remove(i));
+            async move {
+                if let Some(e) = found {
+                    return Ok(e);
+                }
+                loop {
+                    let e = smol::future::or(
+                        async { states.async_take().await.map(|(m, _)| Event::State(m)) },
+                        async { outcomes.async_take().await.map(|(m, _)| Event::Outcome(m)) },
+                    )
+                    .await;
+                    match e {
+                        Ok(ev) => return Ok::<Event, NodeError>(ev),
+                        Err(err) => log::warn!("unreadable message: {err:?}"),
+                    }
+                }
+            }
+        };
+        let horizon = exp.horizon();
+        let mut ws = Workspace::default();
+        let publish = |s: &StepRecord, run: usize, trial: usize| -> Result<(), NodeError> {
+            let joint = JointAction::from_index(s.action).unwrap_or(JointAction::WAIT);
+            action_pub
+                .publish(AgentAction {
+                    stamp: now_stamp(),
+                    agent: seat.name().to_string(),
+                    run: run as u32,
+                    trial: trial as u32,
+                    step: s.t as u32 + 1,
+                    r#move: joint.own.index() as u8 + 1,
+                    predicted_other_move: joint.other.index() as u8 + 1,
+                })
+                .map_err(|e| io(&format!("{e:?}")))?;
+            diag_pub.publish(diagnostics(seat, run, trial, s, &ids)).map_err(|e| io(&format!("{e:?}")))
+        };
+        for run in 1..=cfg.raw.runs {
+            let mut draws = AgentDraws(stream(cfg.raw.seed, run as u64, 1 + seat.index() as u64));
+            let mut session = AgentSession::new(exp, seat);
+            for trial in 1..=exp.trials {
+                let key = (run as u32, trial as u32);
+                session.apply_changes_of_mind(exp, trial);
+                session.begin_trial(exp, is_rebuild_trial(exp, trial), &mut draws)?;
+                let model = session.model()?;
+                let own_start = exp.agent(seat).start;
+                let mut rt = AgentRuntime::new(seat, model, own_start, exp.agent(seat.other()).start);
+                let (mut t, mut acted) = (0usize, false);
+                let outcome = loop {
+                    let event = next_event(&mut pending, key).await?;
+                    if event.key() != key {
+                        pending.push_back(event);
+                        continue;
+                    }
+                    match event {
+                        Event::State(st) => {
+                            let step = st.step as usize;
+                            if st.cells.len() != 2 || st.observed_cells.len() != 2 || st.last_moves.len() != 2 || step == 0 {
+                                log::warn!("rejected malformed world state of step {step}");
+                                continue;
+                            }
+                            let (me, partner) = (seat.index(), seat.other().index());
+                            if step == 1 && !acted {
+                                rt.act(0, horizon, &mut draws, &mut ws)?;
+                            } else if acted && step == t + 2 {
+                                rt.observe(t, usize::from(st.cells[me]) - 1, usize::from(st.observed_cells[me]) - 1, &mut draws)?;
+                                let partner_move = Move::from_index(usize::from(st.last_moves[partner]).wrapping_sub(1))
+                                    .ok_or_else(|| NodeError::Io(format!("world state without the partner's move at step {step}")))?;
+                                let view = PartnerView { partner_move, partner_observation: usize::from(st.observed_cells[partner]) - 1 };
+                                rt.exchange(t + 1, view, &mut draws)?;
+                                rt.act(t + 1, horizon, &mut draws, &mut ws)?;
+                                t += 1;
+                            } else {
+                                log::warn!("rejected stale or duplicate world state of step {step}");
+                                continue;
+                            }
+                            acted = true;
+                            if let Some(s) = rt.steps().last() {
+                                publish(s, run, trial)?;
+                            }
+                        }
+                        Event::Outcome(o) => {
+                            if (o.steps as usize) < horizon && o.reason.is_empty() && acted {
+                                let cell = usize::from(o.final_cells.get(seat.index()).copied().unwrap_or(1)) - 1;
+                                rt.observe(t, cell, cell, &mut draws)?;
+                            }
+                            break o;
+                        }
+                    }
+                };
+                let reached = match outcome.outcome.as_str() {
+                    "red" => Some(Goal::Red),
+                    "blue" => Some(Goal::Blue),
+                    _ => None,
+                };
+                let last = rt.steps().last().map(|s| s.decision.posterior[factor::CONTEXT].clone());
+                session.end_trial(exp, reached, last.as_deref(), &mut draws)?;
+            }
+        }
+        Ok(())
+    }))
+}

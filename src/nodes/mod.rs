@@ -1,0 +1,90 @@
+//! ROS 2 nodes on ros2-client (RustDDS): a maze-world node and one agent node per seat,
+//! lock-step over DDS (decision 0010). These modules only wire topics to the library's
+//! `World`, `AgentSession` and `AgentRuntime`; the science is in the core.
+
+pub mod agent;
+pub mod world;
+
+use crate::error::NodeError;
+use crate::interface::RosMessage;
+use crate::ros_args::RosArgs;
+use ros2_client::qos::{Durability, History, WhenFull};
+use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile};
+
+/// Topics (before remapping and relative to the node namespace).
+pub mod topics {
+    /// Latched maze layout.
+    pub const LAYOUT: &str = "maze/layout";
+    /// World state per step.
+    pub const STATE: &str = "world/state";
+    /// Trial outcomes.
+    pub const OUTCOME: &str = "world/outcome";
+    /// Every agent's actions.
+    pub const ACTION: &str = "agents/action";
+    /// Agent diagnostics (one topic per seat: `agents/<seat>/diagnostics`).
+    pub fn diagnostics(seat: &str) -> String {
+        format!("agents/{seat}/diagnostics")
+    }
+}
+
+/// rclpy's default QoS: reliable, volatile, keep-last 10.
+pub fn default_qos() -> QosProfile {
+    QosProfile::publisher_default().reliability_reliable(WhenFull::DEFAULT).history(History::KeepLast { depth: 10 })
+}
+
+/// Latched: the default plus transient-local durability.
+pub fn latched_qos() -> QosProfile {
+    default_qos().durability(Durability::TransientLocal)
+}
+
+/// `ROS_DOMAIN_ID`, 0 when unset; a bad value is an error naming it.
+pub fn domain_id() -> Result<u16, NodeError> {
+    match std::env::var("ROS_DOMAIN_ID") {
+        Err(_) => Ok(0),
+        Ok(v) if v.trim().is_empty() => Ok(0),
+        Ok(v) => v
+            .trim()
+            .parse::<u16>()
+            .ok()
+            .filter(|d| *d <= 232)
+            .ok_or_else(|| NodeError::Setup(format!("ROS_DOMAIN_ID={v:?} is not a domain id (0..232)"))),
+    }
+}
+
+/// A node of `name` (or its `__node` remap) in the remapped namespace, on `ROS_DOMAIN_ID`.
+pub fn make_node(args: &RosArgs, default_name: &str) -> Result<(Context, Node), NodeError> {
+    let setup = |e: &dyn std::fmt::Display| NodeError::Setup(e.to_string());
+    for flag in &args.unsupported {
+        log::warn!("ignoring unsupported ROS argument {flag}");
+    }
+    let context = Context::with_options(ContextOptions::new().domain_id(domain_id()?)).map_err(|e| setup(&e))?;
+    let name = args.node_name.clone().unwrap_or_else(|| default_name.to_string());
+    let ns = args.namespace.clone().unwrap_or_else(|| "/".to_string());
+    let node_name = NodeName::new(&ns, &name).map_err(|e| setup(&format!("node name {ns}/{name}: {e:?}")))?;
+    let node = context.new_node(node_name, NodeOptions::new().enable_rosout(true)).map_err(|e| setup(&e))?;
+    Ok((context, node))
+}
+
+/// The DDS topic for message type `T` at `topic` (remapped, relative to the namespace).
+pub fn topic<T: RosMessage>(node: &Node, args: &RosArgs, topic: &str, qos: &QosProfile) -> Result<rustdds::Topic, NodeError> {
+    let ns = node.namespace().to_string();
+    let full = if topic.starts_with('/') { topic.to_string() } else { format!("{}/{}", ns.trim_end_matches('/'), topic) };
+    let target = args.remap(&full).to_string();
+    let name = Name::parse(&target).map_err(|e| NodeError::Setup(format!("topic {target}: {e:?}")))?;
+    node.create_topic(&name, MessageTypeName::new(crate::interface::msgs::PACKAGE, T::NAME), qos)
+        .map_err(|e| NodeError::Setup(format!("topic {target}: {e}")))
+}
+
+/// Nanoseconds since the Unix epoch, for stamps.
+pub fn now_stamp() -> crate::interface::Time {
+    let ns = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64);
+    crate::interface::Time::from_nanos(ns)
+}
+
+/// True when only the loopback interface is visible (`/proc/self/net/dev` is per network
+/// namespace; `/sys/class/net` is not). Every DDS test checks this before creating a participant.
+pub fn only_loopback() -> bool {
+    std::fs::read_to_string("/proc/self/net/dev")
+        .map(|t| t.lines().skip(2).filter_map(|l| l.split(':').next()).map(str::trim).all(|i| i == "lo"))
+        .unwrap_or(false)
+}

@@ -1,0 +1,258 @@
+//! The maze-world node: authoritative positions and own-position observations, the trial and
+//! step clock, outcomes. Lock-step (decision 0010): publish `WorldState`, wait for one valid
+//! `AgentAction` per seat, apply the moves, repeat; publish `TrialOutcome` after each trial.
+//! Writes the world's columns of `trials.csv` to `out` when given.
+
+use super::{default_qos, latched_qos, make_node, now_stamp, topic, topics};
+use crate::dyad::draws::{categorical, stream};
+use crate::dyad::world::World;
+use crate::dyad::{DrawSource, Experiment};
+use crate::error::{NodeError, SimError};
+use crate::interface::msgs::Expectation;
+use crate::interface::{AgentAction, MazeLayout, TrialOutcome, WorldState};
+use crate::maze::{Cell, Move, Seat};
+use crate::ros_args::RosArgs;
+use rand_chacha::ChaCha20Rng;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// Node parameters (`-p name:=value`) besides the experiment's.
+pub const NODE_PARAMS: [&str; 3] = ["step_timeout", "discovery_timeout", "out"];
+
+/// The world's draws: each agent's next own position and own-position observation.
+struct WorldDraws(ChaCha20Rng);
+
+impl DrawSource for WorldDraws {
+    fn goal(&mut self, _: Seat, _: &[f64]) -> Result<usize, SimError> {
+        Err(SimError::Draw("the world draws no goals".into()))
+    }
+    fn exchange(&mut self, _: Seat, _: usize, _: &[f64]) -> Result<usize, SimError> {
+        Err(SimError::Draw("the world draws no exchange".into()))
+    }
+    fn action(&mut self, _: Seat, _: usize, _: &[f64], _: usize) -> Result<usize, SimError> {
+        Err(SimError::Draw("the world draws no actions".into()))
+    }
+    fn state(&mut self, _: Seat, _: usize, _: usize, p: &[f64]) -> Result<usize, SimError> {
+        Ok(categorical(&mut self.0, p))
+    }
+    fn observation(&mut self, _: Seat, _: usize, _: usize, p: &[f64]) -> Result<usize, SimError> {
+        Ok(categorical(&mut self.0, p))
+    }
+    fn reset_uniform(&mut self, _: Seat) -> Result<f64, SimError> {
+        Err(SimError::Draw("the world draws no resets".into()))
+    }
+}
+
+/// Splits `-p` into this node's parameters and experiment overrides.
+pub fn split_params(args: &RosArgs, node_params: &[&str]) -> (Vec<(String, String)>, RosArgs) {
+    let (mine, rest): (Vec<_>, Vec<_>) = args.params.iter().cloned().partition(|(k, _)| node_params.contains(&k.as_str()));
+    (mine, RosArgs { params: rest, ..args.clone() })
+}
+
+fn seconds(params: &[(String, String)], key: &str, default: f64) -> Result<Duration, NodeError> {
+    match params.iter().rev().find(|(k, _)| k == key) {
+        None => Ok(Duration::from_secs_f64(default)),
+        Some((_, v)) => v
+            .parse::<f64>()
+            .ok()
+            .filter(|s| s.is_finite() && *s > 0.0)
+            .map(Duration::from_secs_f64)
+            .ok_or_else(|| NodeError::Setup(format!("-p {key}:={v}: expected a positive number of seconds"))),
+    }
+}
+
+fn move_number(m: Option<Move>) -> u8 {
+    m.map_or(0, |m| m.index() as u8 + 1)
+}
+
+/// Runs the world for every run and trial of the experiment in `--params-file`.
+pub fn run(args: &RosArgs) -> Result<(), NodeError> {
+    let (params, exp_args) = split_params(args, &NODE_PARAMS);
+    let cfg = exp_args.experiment()?;
+    let step_timeout = seconds(&params, "step_timeout", 10.0)?;
+    let discovery_timeout = seconds(&params, "discovery_timeout", 30.0)?;
+    let out = params.iter().rev().find(|(k, _)| k == "out").map(|(_, v)| PathBuf::from(v));
+    let (_context, mut node) = make_node(args, "maze_world")?;
+    let exp = &cfg.experiment;
+    let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
+    let layout_pub = node
+        .create_publisher::<MazeLayout>(&topic::<MazeLayout>(&node, args, topics::LAYOUT, &latched_qos())?, None)
+        .map_err(|e| io(&e))?;
+    let state_pub = node
+        .create_publisher::<WorldState>(&topic::<WorldState>(&node, args, topics::STATE, &default_qos())?, None)
+        .map_err(|e| io(&e))?;
+    let outcome_pub = node
+        .create_publisher::<TrialOutcome>(&topic::<TrialOutcome>(&node, args, topics::OUTCOME, &default_qos())?, None)
+        .map_err(|e| io(&e))?;
+    let action_sub = node
+        .create_subscription::<AgentAction>(&topic::<AgentAction>(&node, args, topics::ACTION, &default_qos())?, None)
+        .map_err(|e| io(&e))?;
+    let executor = smol::Executor::new();
+    executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
+    smol::block_on(executor.run(async {
+        let g = &exp.maze.grid;
+        let layout = MazeLayout {
+            stamp: now_stamp(),
+            experiment: exp.name.clone(),
+            n_rows: g.n_rows() as u32,
+            n_cols: g.n_cols() as u32,
+            rows: cfg.raw.maze.rows.clone(),
+            red_goal: exp.maze.red.number() as u16,
+            blue_goal: exp.maze.blue.number() as u16,
+            corridor: exp.maze.corridor.iter().map(|c| c.number() as u16).collect(),
+            agent_names: Seat::BOTH.iter().map(|s| s.name().to_string()).collect(),
+            agent_starts: exp.agents.iter().map(|a| a.start.number() as u16).collect(),
+        };
+        layout_pub.publish(layout).map_err(|e| io(&format!("{e:?}")))?;
+        // Wait on discovery, not on sleeps: both agents read state and outcome, and write actions.
+        let deadline = Instant::now() + discovery_timeout;
+        while state_pub.get_subscription_count(&node) < 2
+            || outcome_pub.get_subscription_count(&node) < 2
+            || action_sub.get_publisher_count(&node) < 2
+        {
+            if Instant::now() > deadline {
+                return Err(NodeError::Timeout(format!(
+                    "after {discovery_timeout:?}: {} state readers, {} outcome readers, {} action writers (2 each expected)",
+                    state_pub.get_subscription_count(&node),
+                    outcome_pub.get_subscription_count(&node),
+                    action_sub.get_publisher_count(&node)
+                )));
+            }
+            smol::Timer::after(Duration::from_millis(10)).await;
+        }
+        log::info!("{}: both agents matched, starting {} runs x {} trials", exp.name, cfg.raw.runs, exp.trials);
+        let mut csv = String::from(WORLD_HEADER);
+        let mut rejected = 0usize;
+        for run in 1..=cfg.raw.runs {
+            let mut draws = WorldDraws(stream(cfg.raw.seed, run as u64, 0));
+            for trial in 1..=exp.trials {
+                let row = play_trial(exp, run, trial, &state_pub, &outcome_pub, &action_sub, &mut draws, step_timeout, &mut rejected).await?;
+                csv.push_str(&row);
+            }
+        }
+        if rejected > 0 {
+            log::warn!("rejected {rejected} invalid, stale or duplicate actions");
+        }
+        if let Some(dir) = &out {
+            std::fs::create_dir_all(dir).map_err(|e| io(&e))?;
+            std::fs::write(dir.join("trials.csv"), &csv).map_err(|e| io(&e))?;
+        }
+        // Let the last outcome reach the agents before the participant goes away.
+        smol::Timer::after(Duration::from_millis(200)).await;
+        Ok(())
+    }))
+}
+
+/// The world's columns of `trials.csv` (same names as `simulate`'s).
+pub const WORLD_HEADER: &str =
+    "run,trial,outcome,t_end,white_path,grey_path,white_class,grey_class,white_perimeter,grey_perimeter,reason\n";
+
+#[allow(clippy::too_many_arguments)]
+async fn play_trial(
+    exp: &Experiment,
+    run: usize,
+    trial: usize,
+    state_pub: &ros2_client::Publisher<WorldState>,
+    outcome_pub: &ros2_client::Publisher<TrialOutcome>,
+    action_sub: &ros2_client::Subscription<AgentAction>,
+    draws: &mut WorldDraws,
+    step_timeout: Duration,
+    rejected: &mut usize,
+) -> Result<String, NodeError> {
+    let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
+    let horizon = exp.horizon();
+    let starts = [exp.agents[0].start, exp.agents[1].start];
+    let mut world = World::new(&exp.maze, starts);
+    let mut paths: [Vec<Cell>; 2] = [vec![starts[0]], vec![starts[1]]];
+    let names: Vec<String> = Seat::BOTH.iter().map(|s| s.name().to_string()).collect();
+    let mut t_end = horizon;
+    let mut reason = String::new();
+    for t in 0..horizon {
+        let state = WorldState {
+            stamp: super::now_stamp(),
+            run: run as u32,
+            trial: trial as u32,
+            step: t as u32 + 1,
+            cells: Seat::BOTH.iter().map(|&s| world.cell(s) as u16 + 1).collect(),
+            observed_cells: Seat::BOTH.iter().map(|&s| world.observed(s) as u16 + 1).collect(),
+            last_moves: Seat::BOTH.iter().map(|&s| move_number(world.last_move(s))).collect(),
+        };
+        state_pub.publish(state).map_err(|e| io(&format!("{e:?}")))?;
+        let expect = Expectation { agents: &names, n_cells: exp.maze.grid.n_cells(), run: run as u32, trial: trial as u32, step: t as u32 + 1 };
+        let mut moves: [Option<Move>; 2] = [None, None];
+        let deadline = Instant::now() + step_timeout;
+        while moves.iter().any(Option::is_none) {
+            let next = smol::future::or(async { Some(action_sub.async_take().await) }, async {
+                smol::Timer::at(deadline).await;
+                None
+            })
+            .await;
+            let Some(received) = next else {
+                let missing: Vec<&str> = Seat::BOTH.iter().filter(|s| moves[s.index()].is_none()).map(|s| s.name()).collect();
+                reason = format!("timeout: {}", missing.join(", "));
+                break;
+            };
+            match received {
+                Ok((action, _)) => match action.validate(&expect) {
+                    Ok(seat) if moves[seat].is_none() => moves[seat] = Move::from_index(usize::from(action.r#move) - 1),
+                    Ok(_) => *rejected += 1,
+                    Err(e) => {
+                        *rejected += 1;
+                        log::warn!("{e}");
+                    }
+                },
+                Err(e) => {
+                    *rejected += 1;
+                    log::warn!("unreadable action: {e:?}");
+                }
+            }
+        }
+        if !reason.is_empty() {
+            t_end = t;
+            break;
+        }
+        if t + 1 < horizon {
+            world.advance(t, [moves[0].unwrap_or(Move::Wait), moves[1].unwrap_or(Move::Wait)], draws)?;
+            for s in Seat::BOTH {
+                paths[s.index()].push(Cell::from_index(world.cell(s)));
+            }
+            if world.both_on_goals() {
+                t_end = t + 1;
+                break;
+            }
+        }
+    }
+    let finals = [Cell::from_index(world.cell(Seat::White)), Cell::from_index(world.cell(Seat::Grey))];
+    let outcome = match (exp.maze.goal_at(finals[0]), finals[0] == finals[1], reason.is_empty()) {
+        (Some(g), true, true) => g.name(),
+        _ => "fail",
+    };
+    outcome_pub
+        .publish(TrialOutcome {
+            stamp: super::now_stamp(),
+            run: run as u32,
+            trial: trial as u32,
+            outcome: outcome.to_string(),
+            steps: t_end as u32,
+            final_cells: finals.iter().map(|c| c.number() as u16).collect(),
+            reason: reason.clone(),
+        })
+        .map_err(|e| io(&format!("{e:?}")))?;
+    let mut row = format!("{run},{trial},{outcome},{t_end}");
+    for p in &mut paths {
+        p.truncate(horizon.min(t_end + 1));
+        row.push(',');
+        row.push_str(&p.iter().map(|c| c.number().to_string()).collect::<Vec<_>>().join("-"));
+    }
+    for p in &paths {
+        let short = p.iter().any(|c| exp.maze.corridor.contains(c));
+        row.push_str(if short { ",short" } else { ",long" });
+    }
+    for (i, p) in paths.iter().enumerate() {
+        let moved = p.iter().any(|&c| c != starts[i]);
+        let short = p.iter().any(|c| exp.maze.corridor.contains(c));
+        row.push_str(&format!(",{}", moved && !short));
+    }
+    row.push_str(&format!(",{reason}\n"));
+    Ok(row)
+}
