@@ -123,19 +123,46 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         log::info!("{}: both agents matched, starting {} runs x {} trials", exp.name, cfg.raw.runs, exp.trials);
         let mut csv = String::from(WORLD_HEADER);
         let mut rejected = 0usize;
+        let mut round_trips: Vec<Duration> = Vec::new();
+        let started = Instant::now();
         for run in 1..=cfg.raw.runs {
             let mut draws = WorldDraws(stream(cfg.raw.seed, run as u64, 0));
             for trial in 1..=exp.trials {
-                let row = play_trial(exp, run, trial, &state_pub, &outcome_pub, &action_sub, &mut draws, step_timeout, &mut rejected).await?;
+                let row = play_trial(
+                    exp,
+                    run,
+                    trial,
+                    &state_pub,
+                    &outcome_pub,
+                    &action_sub,
+                    &mut draws,
+                    step_timeout,
+                    &mut rejected,
+                    &mut round_trips,
+                )
+                .await?;
                 csv.push_str(&row);
             }
         }
+        let wall = started.elapsed();
         if rejected > 0 {
             log::warn!("rejected {rejected} invalid, stale or duplicate actions");
         }
+        round_trips.sort();
+        let pct = |p: f64| round_trips.get(((round_trips.len() as f64 * p) as usize).min(round_trips.len().saturating_sub(1))).copied().unwrap_or_default();
+        let timing = format!(
+            "steps {}\nstep_round_trip_median_us {:.1}\nstep_round_trip_p90_us {:.1}\nstep_round_trip_max_us {:.1}\nwall_after_discovery_s {:.3}\nrejected_actions {rejected}\n",
+            round_trips.len(),
+            pct(0.5).as_secs_f64() * 1e6,
+            pct(0.9).as_secs_f64() * 1e6,
+            round_trips.last().copied().unwrap_or_default().as_secs_f64() * 1e6,
+            wall.as_secs_f64()
+        );
+        log::info!("{}", timing.replace('\n', "  "));
         if let Some(dir) = &out {
             std::fs::create_dir_all(dir).map_err(|e| io(&e))?;
             std::fs::write(dir.join("trials.csv"), &csv).map_err(|e| io(&e))?;
+            std::fs::write(dir.join("timing.txt"), &timing).map_err(|e| io(&e))?;
         }
         // Let the last outcome reach the agents before the participant goes away.
         smol::Timer::after(Duration::from_millis(200)).await;
@@ -158,6 +185,7 @@ async fn play_trial(
     draws: &mut WorldDraws,
     step_timeout: Duration,
     rejected: &mut usize,
+    round_trips: &mut Vec<Duration>,
 ) -> Result<String, NodeError> {
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
     let horizon = exp.horizon();
@@ -177,6 +205,7 @@ async fn play_trial(
             observed_cells: Seat::BOTH.iter().map(|&s| world.observed(s) as u16 + 1).collect(),
             last_moves: Seat::BOTH.iter().map(|&s| move_number(world.last_move(s))).collect(),
         };
+        let sent = Instant::now();
         state_pub.publish(state).map_err(|e| io(&format!("{e:?}")))?;
         let expect = Expectation { agents: &names, n_cells: exp.maze.grid.n_cells(), run: run as u32, trial: trial as u32, step: t as u32 + 1 };
         let mut moves: [Option<Move>; 2] = [None, None];
@@ -211,6 +240,7 @@ async fn play_trial(
             t_end = t;
             break;
         }
+        round_trips.push(sent.elapsed());
         if t + 1 < horizon {
             world.advance(t, [moves[0].unwrap_or(Move::Wait), moves[1].unwrap_or(Move::Wait)], draws)?;
             for s in Seat::BOTH {

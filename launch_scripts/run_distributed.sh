@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Starts the maze world and both agents as separate ROS 2 processes (no ROS installation
+# needed: the nodes are pure Rust over DDS), all inside a loopback-only network namespace.
+# Usage: launch_scripts/run_distributed.sh CONFIG [OUT_DIR] [-p name:=value ...]
+#   e.g. launch_scripts/run_distributed.sh config/sim2_leader_red.yaml out/dds -p runs:=1
+set -euo pipefail
+cd "$(dirname "$0")/.."
+config=${1:?usage: run_distributed.sh CONFIG [OUT_DIR] [-p name:=value ...]}
+out=${2:-out/distributed}
+shift $(( $# >= 2 ? 2 : 1 ))
+bin=target/release
+[ -x "$bin/world_node" ] || cargo build --release --offline -j2 --bins
+export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-42}
+export RUST_LOG=${RUST_LOG:-info,rustdds=error,ros2_client=off}
+exec launch_scripts/isolated bash -c '
+config=$1; out=$2; bin=$3; shift 3
+"$bin/agent_node" --ros-args --params-file "$config" -p seat:=white "$@" & w=$!
+"$bin/agent_node" --ros-args --params-file "$config" -p seat:=grey "$@" & g=$!
+"$bin/world_node" --ros-args --params-file "$config" -p out:="$out" "$@"
+wait $w $g
+echo "trials: $out/trials.csv, timing: $out/timing.txt"
+' run_distributed "$config" "$out" "$bin" "$@"
