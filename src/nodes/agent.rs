@@ -21,7 +21,7 @@ use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
 /// Node parameters besides the experiment's.
-pub const NODE_PARAMS: [&str; 2] = ["seat", "discovery_timeout"];
+pub const NODE_PARAMS: [&str; 3] = ["seat", "discovery_timeout", "observers"];
 
 /// One agent's draws: everything but its own position and own-position observation.
 struct AgentDraws(ChaCha20Rng);
@@ -108,6 +108,10 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         .find(|(k, _)| k == "discovery_timeout")
         .and_then(|(_, v)| v.parse::<f64>().ok())
         .map_or(Duration::from_secs(30), Duration::from_secs_f64);
+    let observers = match params.iter().rev().find(|(k, _)| k == "observers") {
+        None => 0,
+        Some((_, v)) => v.parse::<usize>().map_err(|_| NodeError::Setup(format!("-p observers:={v}: expected a count")))?,
+    };
     let (_context, mut node) = make_node(args, &format!("{}_agent", seat.name()))?;
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
     let state_sub = node
@@ -128,7 +132,10 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let ids: Vec<u16> = exp.plans.iter().map(|p| p.id).collect();
     smol::block_on(executor.run(async {
         let deadline = Instant::now() + discovery_timeout;
-        while action_pub.get_subscription_count(&node) < 1 || state_sub.get_publisher_count(&node) < 1 {
+        while action_pub.get_subscription_count(&node) < 1 + observers
+            || diag_pub.get_subscription_count(&node) < observers
+            || state_sub.get_publisher_count(&node) < 1
+        {
             if Instant::now() > deadline {
                 return Err(NodeError::Timeout(format!("no world node matched within {discovery_timeout:?}")));
             }

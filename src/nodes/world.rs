@@ -17,7 +17,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 /// Node parameters (`-p name:=value`) besides the experiment's.
-pub const NODE_PARAMS: [&str; 3] = ["step_timeout", "discovery_timeout", "out"];
+pub const NODE_PARAMS: [&str; 4] = ["step_timeout", "discovery_timeout", "out", "observers"];
 
 /// The world's draws: each agent's next own position and own-position observation.
 struct WorldDraws(ChaCha20Rng);
@@ -72,6 +72,11 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let step_timeout = seconds(&params, "step_timeout", 10.0)?;
     let discovery_timeout = seconds(&params, "discovery_timeout", 30.0)?;
     let out = params.iter().rev().find(|(k, _)| k == "out").map(|(_, v)| PathBuf::from(v));
+    // Readers besides the two agents (observers, recorders) to wait for before starting.
+    let observers = match params.iter().rev().find(|(k, _)| k == "observers") {
+        None => 0,
+        Some((_, v)) => v.parse::<usize>().map_err(|_| NodeError::Setup(format!("-p observers:={v}: expected a count")))?,
+    };
     let (_context, mut node) = make_node(args, "maze_world")?;
     let exp = &cfg.experiment;
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
@@ -106,13 +111,14 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         layout_pub.publish(layout).map_err(|e| io(&format!("{e:?}")))?;
         // Wait on discovery, not on sleeps: both agents read state and outcome, and write actions.
         let deadline = Instant::now() + discovery_timeout;
-        while state_pub.get_subscription_count(&node) < 2
-            || outcome_pub.get_subscription_count(&node) < 2
+        let readers = 2 + observers;
+        while state_pub.get_subscription_count(&node) < readers
+            || outcome_pub.get_subscription_count(&node) < readers
             || action_sub.get_publisher_count(&node) < 2
         {
             if Instant::now() > deadline {
                 return Err(NodeError::Timeout(format!(
-                    "after {discovery_timeout:?}: {} state readers, {} outcome readers, {} action writers (2 each expected)",
+                    "after {discovery_timeout:?}: {} state readers, {} outcome readers ({readers} expected), {} action writers (2 expected)",
                     state_pub.get_subscription_count(&node),
                     outcome_pub.get_subscription_count(&node),
                     action_sub.get_publisher_count(&node)
@@ -168,6 +174,13 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         smol::Timer::after(Duration::from_millis(200)).await;
         Ok(())
     }))
+}
+
+/// Logs the first rejections, then every 1000th, so that a flood cannot flood the log.
+fn log_rejection(count: usize, what: &dyn std::fmt::Display) {
+    if count <= 10 || count % 1000 == 0 {
+        log::warn!("{what} ({count} rejected so far)");
+    }
 }
 
 /// The world's columns of `trials.csv` (same names as `simulate`'s).
@@ -227,12 +240,12 @@ async fn play_trial(
                     Ok(_) => *rejected += 1,
                     Err(e) => {
                         *rejected += 1;
-                        log::warn!("{e}");
+                        log_rejection(*rejected, &e);
                     }
                 },
                 Err(e) => {
                     *rejected += 1;
-                    log::warn!("unreadable action: {e:?}");
+                    log_rejection(*rejected, &format!("unreadable action: {e:?}"));
                 }
             }
         }

@@ -1,0 +1,181 @@
+//! Stand-in ROS 2 peers on the Cyclone DDS Python binding (as rclpy uses underneath) against the
+//! Rust nodes: an observer decodes every topic; a peer takes the white seat and walks a fixed
+//! path while the grey active-inference agent follows; a hostile peer floods the action topic
+//! with garbage that the world rejects. Inside the loopback-only namespace only.
+
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+struct Killer(Vec<Child>);
+
+impl Drop for Killer {
+    fn drop(&mut self) {
+        for c in &mut self.0 {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn python() -> PathBuf {
+    let p = std::env::var_os("II_PYTHON").map(PathBuf::from).unwrap_or_else(|| root().join(".venv/bin/python"));
+    assert!(p.exists(), "{} is missing: run launch_scripts/setup.sh", p.display());
+    p
+}
+
+fn start_isolated_check() {
+    assert!(
+        interactive_inference::nodes::only_loopback(),
+        "refusing to open a DDS participant: interfaces other than lo are visible; run the tests under launch_scripts/isolated"
+    );
+}
+
+fn rust_node(bin: &str, domain: u16, params: &[String]) -> Child {
+    Command::new(bin)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .env("RUST_LOG", "warn,rustdds=error,ros2_client=off")
+        .arg("--ros-args")
+        .arg("--params-file")
+        .arg(root().join("config/sim2_leader_red.yaml"))
+        .args(params.iter().flat_map(|p| ["-p".to_string(), p.clone()]))
+        .stdout(Stdio::null())
+        .spawn()
+        .expect("node starts")
+}
+
+fn peer(domain: u16, args: &[&str]) -> Child {
+    Command::new(python())
+        .env("PEER_DOMAIN", domain.to_string())
+        .arg(root().join("tests/peers/cyclone_peer.py"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python peer starts")
+}
+
+fn finish(child: &mut Child, limit: Duration) -> String {
+    let deadline = Instant::now() + limit;
+    loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            assert!(status.success(), "a participant exited with {status}");
+            let mut out = String::new();
+            use std::io::Read;
+            if let Some(mut o) = child.stdout.take() {
+                let _ = o.read_to_string(&mut out);
+            }
+            return out;
+        }
+        assert!(Instant::now() < deadline, "a participant did not finish in {limit:?}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn p(s: &str) -> String {
+    s.to_string()
+}
+
+#[test]
+fn an_observer_decodes_every_topic() {
+    start_isolated_check();
+    let domain = 71;
+    let out = std::env::temp_dir().join(format!("ii-peers-obs-{}", std::process::id()));
+    let mut all = Killer(vec![peer(domain, &["observe", "--trials", "6", "--timeout", "60"])]);
+    let common = [p("runs:=1"), p("trials:=6"), p("observers:=1")];
+    for seat in ["white", "grey"] {
+        let mut params = common.to_vec();
+        params.push(format!("seat:={seat}"));
+        all.0.push(rust_node(env!("CARGO_BIN_EXE_agent_node"), domain, &params));
+    }
+    let mut world = common.to_vec();
+    world.push(format!("out:={}", out.display()));
+    all.0.push(rust_node(env!("CARGO_BIN_EXE_world_node"), domain, &world));
+    let summary = finish(&mut all.0[0], Duration::from_secs(90));
+    for c in all.0.iter_mut().skip(1) {
+        finish(c, Duration::from_secs(30));
+    }
+    let v: serde_json::Value = serde_json::from_str(summary.trim()).expect("observer JSON");
+    let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    let steps: u64 = csv.lines().skip(1).filter_map(|l| l.split(',').nth(3)?.parse::<u64>().ok()).sum();
+    let c = &v["counts"];
+    assert_eq!(c["maze/layout"], 1, "{v}");
+    assert_eq!(c["world/state"], steps, "{v}");
+    assert_eq!(c["world/outcome"], 6, "{v}");
+    assert_eq!(c["agents/action"], 2 * steps, "{v}");
+    assert_eq!(c["agents/white/diagnostics"], steps, "{v}");
+    assert_eq!(c["agents/grey/diagnostics"], steps, "{v}");
+    assert_eq!(v["layout"]["red"], 10);
+    assert_eq!(v["beliefs_ok"], true);
+    let world_outcomes: Vec<String> = csv.lines().skip(1).map(|l| l.split(',').nth(2).unwrap_or("").to_string()).collect();
+    let seen: Vec<String> = v["outcomes"].as_array().unwrap().iter().map(|o| o["outcome"].as_str().unwrap_or("").to_string()).collect();
+    assert_eq!(seen, world_outcomes);
+}
+
+#[test]
+fn a_stand_in_peer_takes_the_white_seat_and_the_grey_agent_follows_it_to_red() {
+    start_isolated_check();
+    let domain = 72;
+    let out = std::env::temp_dir().join(format!("ii-peers-seat-{}", std::process::id()));
+    let mut all = Killer(vec![peer(domain, &["seat", "--seat", "white", "--path", "UULLD", "--trials", "10", "--timeout", "60"])]);
+    all.0.push(rust_node(env!("CARGO_BIN_EXE_agent_node"), domain, &[p("runs:=1"), p("trials:=10"), p("seat:=grey")]));
+    all.0.push(rust_node(env!("CARGO_BIN_EXE_world_node"), domain, &[p("runs:=1"), p("trials:=10"), format!("out:={}", out.display())]));
+    let summary = finish(&mut all.0[0], Duration::from_secs(90));
+    for c in all.0.iter_mut().skip(1) {
+        finish(c, Duration::from_secs(30));
+    }
+    let v: serde_json::Value = serde_json::from_str(summary.trim()).expect("peer JSON");
+    let outcomes = v["outcomes"].as_array().unwrap();
+    assert_eq!(outcomes.len(), 10);
+    let red = outcomes.iter().filter(|o| o["outcome"] == "red").count();
+    // The white path is the perimeter route to red; the follower must infer red and join it.
+    assert!(red >= 8, "only {red} of 10 trials ended on red: {v}");
+    let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    assert!(csv.lines().skip(1).all(|l| l.contains(",19-18-17-14-9-10,")), "the world applied the peer's moves:\n{csv}");
+}
+
+#[test]
+fn garbage_on_the_action_topic_is_rejected_and_the_run_is_unchanged() {
+    start_isolated_check();
+    let domain = 73;
+    let out = std::env::temp_dir().join(format!("ii-peers-garbage-{}", std::process::id()));
+    let mut all = Killer(vec![peer(domain, &["garbage", "--seat", "white", "--timeout", "4"])]);
+    std::thread::sleep(Duration::from_millis(300));
+    let common = [p("runs:=2"), p("trials:=6")];
+    for seat in ["white", "grey"] {
+        let mut params = common.to_vec();
+        params.push(format!("seat:={seat}"));
+        all.0.push(rust_node(env!("CARGO_BIN_EXE_agent_node"), domain, &params));
+    }
+    let mut world = common.to_vec();
+    world.push(format!("out:={}", out.display()));
+    world.push(p("step_timeout:=5.0"));
+    all.0.push(rust_node(env!("CARGO_BIN_EXE_world_node"), domain, &world));
+    for c in all.0.iter_mut().skip(1) {
+        finish(c, Duration::from_secs(60));
+    }
+    finish(&mut all.0[0], Duration::from_secs(30));
+    let timing = std::fs::read_to_string(out.join("timing.txt")).unwrap();
+    let rejected: u64 = timing.lines().find_map(|l| l.strip_prefix("rejected_actions ")?.parse().ok()).unwrap();
+    assert!(rejected > 0, "no garbage reached the world: {timing}");
+    let offline = out.join("offline");
+    let status = Command::new(env!("CARGO_BIN_EXE_interactive_inference"))
+        .env("RUST_LOG", "warn")
+        .args(["simulate", "--runs", "2", "--trials", "6", "--config"])
+        .arg(root().join("config/sim2_leader_red.yaml"))
+        .arg("--out")
+        .arg(&offline)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let cols = |t: &str| t.lines().map(|l| l.split(',').take(10).collect::<Vec<_>>().join(",")).collect::<Vec<_>>();
+    assert_eq!(
+        cols(&std::fs::read_to_string(out.join("trials.csv")).unwrap()),
+        cols(&std::fs::read_to_string(offline.join("trials.csv")).unwrap()),
+        "garbage changed the run"
+    );
+    eprintln!("rejected {rejected} garbage actions");
+}

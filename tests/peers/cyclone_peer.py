@@ -1,0 +1,219 @@
+"""Stand-in ROS 2 peers on the Cyclone DDS Python binding (what rclpy uses underneath).
+
+  observe --trials N            decode every topic until N trial outcomes, print a JSON summary
+  seat --seat white --path UULLD --trials N
+                                take a seat: answer every WorldState with the next move of the
+                                path (then wait), print the outcomes as JSON
+
+Environment: PEER_DOMAIN (DDS domain, default 0). Types are the DDS forms of msg/*.msg
+(`pkg::msg::dds_::Name_`), XCDR1, topics `rt/<name>`, QoS as rclpy's defaults.
+"""
+import argparse
+import json
+import os
+import sys
+import time
+from dataclasses import dataclass
+
+import cyclonedds.idl.annotations as annotate
+from cyclonedds.core import Policy, Qos
+from cyclonedds.domain import DomainParticipant
+from cyclonedds.idl import IdlStruct
+from cyclonedds.idl.types import array, float64, int32, sequence, uint8, uint16, uint32
+from cyclonedds.pub import DataWriter
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
+from cyclonedds.util import duration
+
+PKG = "interactive_inference_msgs::msg::dds_::"
+
+
+@dataclass
+@annotate.final
+class Time(IdlStruct, typename="builtin_interfaces::msg::dds_::Time_"):
+    sec: int32
+    nanosec: uint32
+
+
+@dataclass
+@annotate.final
+class MazeLayout(IdlStruct, typename=PKG + "MazeLayout_"):
+    stamp: Time
+    experiment: str
+    n_rows: uint32
+    n_cols: uint32
+    rows: sequence[str]
+    red_goal: uint16
+    blue_goal: uint16
+    corridor: sequence[uint16]
+    agent_names: sequence[str]
+    agent_starts: sequence[uint16]
+
+
+@dataclass
+@annotate.final
+class WorldState(IdlStruct, typename=PKG + "WorldState_"):
+    stamp: Time
+    run: uint32
+    trial: uint32
+    step: uint32
+    cells: sequence[uint16]
+    observed_cells: sequence[uint16]
+    last_moves: sequence[uint8]
+
+
+@dataclass
+@annotate.final
+class AgentAction(IdlStruct, typename=PKG + "AgentAction_"):
+    stamp: Time
+    agent: str
+    run: uint32
+    trial: uint32
+    step: uint32
+    move: uint8
+    predicted_other_move: uint8
+
+
+@dataclass
+@annotate.final
+class AgentDiagnostics(IdlStruct, typename=PKG + "AgentDiagnostics_"):
+    stamp: Time
+    agent: str
+    run: uint32
+    trial: uint32
+    step: uint32
+    context_belief: array[float64, 4]
+    precision: float64
+    allowed_policies: sequence[uint16]
+    policy_values: sequence[float64]
+    policy_risk: sequence[float64]
+    policy_ambiguity: sequence[float64]
+    policy_posterior: sequence[float64]
+    action_marginal: array[float64, 25]
+    joint_action: uint8
+
+
+@dataclass
+@annotate.final
+class TrialOutcome(IdlStruct, typename=PKG + "TrialOutcome_"):
+    stamp: Time
+    run: uint32
+    trial: uint32
+    outcome: str
+    steps: uint32
+    final_cells: sequence[uint16]
+    reason: str
+
+
+def qos(latched=False, depth=10):
+    policies = [
+        Policy.Reliability.Reliable(duration(milliseconds=100)),
+        Policy.History.KeepLast(depth),
+        Policy.DataRepresentation(use_cdrv0_representation=True),
+    ]
+    if latched:
+        policies += [
+            Policy.Durability.TransientLocal,
+            Policy.DurabilityService(cleanup_delay=0, history=Policy.History.KeepLast(10),
+                                     max_samples=-1, max_instances=-1, max_samples_per_instance=-1),
+        ]
+    else:
+        policies.append(Policy.Durability.Volatile)
+    return Qos(*policies)
+
+
+MOVES = {"U": 1, "D": 2, "L": 3, "R": 4, "W": 5}
+
+
+def observe(dp, args):
+    specs = {
+        "maze/layout": (MazeLayout, True),
+        "world/state": (WorldState, False),
+        "world/outcome": (TrialOutcome, False),
+        "agents/action": (AgentAction, False),
+        "agents/white/diagnostics": (AgentDiagnostics, False),
+        "agents/grey/diagnostics": (AgentDiagnostics, False),
+    }
+    # A deep reader history so bursts are not overwritten before they are taken (the history
+    # depth of a reader does not take part in matching).
+    readers = {name: DataReader(dp, Topic(dp, "rt/" + name, t, qos=qos(l)), qos=qos(l, depth=10000)) for name, (t, l) in specs.items()}
+    counts = {name: 0 for name in specs}
+    outcomes, layout, beliefs_ok = [], None, True
+    deadline = time.time() + args.timeout
+    drain_until = None
+    while time.time() < deadline and (drain_until is None or time.time() < drain_until):
+        if drain_until is None and len(outcomes) >= args.trials:
+            drain_until = time.time() + 0.5  # take what is still queued
+        for name, reader in readers.items():
+            for sample in reader.take(N=100):
+                if not isinstance(sample, specs[name][0]):
+                    continue  # lifecycle notices (writer gone, disposed) carry no data
+                counts[name] += 1
+                if name == "maze/layout":
+                    layout = {"experiment": sample.experiment, "rows": list(sample.rows), "red": sample.red_goal, "blue": sample.blue_goal}
+                elif name == "world/outcome":
+                    outcomes.append({"run": sample.run, "trial": sample.trial, "outcome": sample.outcome, "steps": sample.steps})
+                elif name.endswith("diagnostics"):
+                    beliefs_ok &= abs(sum(sample.context_belief) - 1.0) < 1e-9 and len(sample.policy_values) == len(sample.allowed_policies)
+        time.sleep(0.002)
+    print(json.dumps({"counts": counts, "outcomes": outcomes, "layout": layout, "beliefs_ok": bool(beliefs_ok)}))
+
+
+def seat(dp, args):
+    state_reader = DataReader(dp, Topic(dp, "rt/world/state", WorldState, qos=qos()), qos=qos())
+    outcome_reader = DataReader(dp, Topic(dp, "rt/world/outcome", TrialOutcome, qos=qos()), qos=qos())
+    writer = DataWriter(dp, Topic(dp, "rt/agents/action", AgentAction, qos=qos()), qos=qos())
+    plan = [MOVES[c] for c in args.path]
+    outcomes = []
+    deadline = time.time() + args.timeout
+    while len(outcomes) < args.trials and time.time() < deadline:
+        for s in state_reader.take(N=10):
+            if not isinstance(s, WorldState):
+                continue
+            move = plan[s.step - 1] if s.step <= len(plan) else MOVES["W"]
+            writer.write(AgentAction(stamp=Time(0, 0), agent=args.seat, run=s.run, trial=s.trial, step=s.step, move=move, predicted_other_move=0))
+        for o in outcome_reader.take(N=10):
+            if not isinstance(o, TrialOutcome):
+                continue
+            outcomes.append({"run": o.run, "trial": o.trial, "outcome": o.outcome, "steps": o.steps, "final_cells": list(o.final_cells)})
+        time.sleep(0.001)
+    time.sleep(0.2)
+    print(json.dumps({"outcomes": outcomes}))
+
+
+def garbage(dp, args):
+    """Publishes hostile actions for a while, blind (it reads nothing, so it cannot be mistaken
+    for an agent): unknown agents, moves out of range, and steps and trials that are not played."""
+    writer = DataWriter(dp, Topic(dp, "rt/agents/action", AgentAction, qos=qos()), qos=qos())
+    sent = 0
+    deadline = time.time() + args.timeout
+    while time.time() < deadline:
+        for trial in range(1, 7):
+            for step in range(1, 10):
+                for bad in (
+                    AgentAction(stamp=Time(0, 0), agent="black", run=1, trial=trial, step=step, move=1, predicted_other_move=0),
+                    AgentAction(stamp=Time(0, 0), agent=args.seat, run=1, trial=trial, step=step, move=9, predicted_other_move=0),
+                    AgentAction(stamp=Time(0, 0), agent=args.seat, run=1, trial=trial, step=step, move=5, predicted_other_move=7),
+                    AgentAction(stamp=Time(0, 0), agent=args.seat, run=9, trial=trial, step=step, move=5, predicted_other_move=0),
+                ):
+                    writer.write(bad)
+                    sent += 1
+        time.sleep(0.001)
+    print(json.dumps({"sent": sent}))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("mode", choices=["observe", "seat", "garbage"])
+    ap.add_argument("--trials", type=int, default=0)
+    ap.add_argument("--seat", default="white")
+    ap.add_argument("--path", default="UULLD")
+    ap.add_argument("--timeout", type=float, default=60.0)
+    args = ap.parse_args()
+    dp = DomainParticipant(int(os.environ.get("PEER_DOMAIN", "0")))
+    {"observe": observe, "seat": seat, "garbage": garbage}[args.mode](dp, args)
+    sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()
