@@ -69,10 +69,11 @@ pub struct TrialMetrics {
     pub kl_prior: f64,
 }
 
-/// Which plans of `seat` are long / pragmatic.
+/// The class of every plan `seat` plans with (in its policy table's order).
 pub fn plan_classes(exp: &Experiment, seat: Seat) -> Vec<PlanClass> {
     let start = exp.agent(seat).start;
-    exp.plans
+    let receding = exp.variant.policy_filter == crate::engine::PolicyFilter::RecedingHorizon;
+    crate::maze::policies::planning_library(&exp.plans, receding)
         .iter()
         .map(|p| plan_class(&exp.maze.grid, start, p.moves(seat), &exp.maze.corridor))
         .collect()

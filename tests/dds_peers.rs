@@ -179,3 +179,31 @@ fn garbage_on_the_action_topic_is_rejected_and_the_run_is_unchanged() {
     );
     eprintln!("rejected {rejected} garbage actions");
 }
+
+fn seat_run(domain: u16, path: &str, partner: &str, tag: &str) -> Vec<Vec<String>> {
+    let out = std::env::temp_dir().join(format!("ii-peers-{tag}-{}", std::process::id()));
+    let mut all = Killer(vec![peer(domain, &["seat", "--seat", "white", "--path", path, "--trials", "10", "--timeout", "60"])]);
+    all.0.push(rust_node(env!("CARGO_BIN_EXE_agent_node"), domain, &[p("runs:=1"), p("trials:=10"), p("seat:=grey"), format!("partner:={partner}")]));
+    all.0.push(rust_node(env!("CARGO_BIN_EXE_world_node"), domain, &[p("runs:=1"), p("trials:=10"), format!("out:={}", out.display())]));
+    finish(&mut all.0[0], Duration::from_secs(90));
+    for c in all.0.iter_mut().skip(1) {
+        finish(c, Duration::from_secs(30));
+    }
+    let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    csv.lines().skip(1).map(|l| l.split(',').map(str::to_string).collect()).collect()
+}
+
+#[test]
+fn with_a_partner_outside_its_plans_the_receding_horizon_agent_does_not_freeze() {
+    start_isolated_check();
+    // White waits twice, then takes the perimeter to red: a move sequence no plan contains.
+    let reference = seat_run(74, "WWUULLD", "model", "freeze");
+    let receding = seat_run(75, "WWUULLD", "external", "receding");
+    let grey_path = |row: &Vec<String>| row[5].clone();
+    let stuck = |row: &Vec<String>| grey_path(row).split('-').skip(2).all(|c| c == "7");
+    assert!(reference.iter().all(stuck), "the reference filter was expected to freeze: {reference:?}");
+    assert!(receding.iter().all(|r| !stuck(r)), "the receding-horizon agent froze: {receding:?}");
+    let red = receding.iter().filter(|r| r[2] == "red").count();
+    assert!(red >= 2, "receding horizon reached red in only {red} of 10 trials: {receding:?}");
+    eprintln!("receding horizon: {red} of 10 trials on red (reference filter: 0)");
+}

@@ -178,6 +178,7 @@ fn every_variant_runs_whole_trials() {
         ("ln_of_bx", Box::new(|v: &mut ModelVariant| v.state_prior = StatePrior::LnOfBx)),
         ("posterior_mean_field", Box::new(|v: &mut ModelVariant| v.likelihood_conditioning = LikelihoodConditioning::PosteriorMeanField)),
         ("full_history", Box::new(|v: &mut ModelVariant| v.policy_filter = PolicyFilter::FullHistory)),
+        ("receding_horizon", Box::new(|v: &mut ModelVariant| v.policy_filter = PolicyFilter::RecedingHorizon)),
         ("risk_only", Box::new(|v: &mut ModelVariant| v.efe = EfeTerms::RiskOnly)),
         ("uniform", Box::new(|v: &mut ModelVariant| v.a3 = CueKind::Uniform)),
         ("unsharpened", Box::new(|v: &mut ModelVariant| v.a3_own_salience = CueOwnSalience::Unsharpened)),

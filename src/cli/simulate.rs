@@ -57,7 +57,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let (exp, runs, seed) = (&cfg.experiment, cfg.raw.runs, cfg.raw.seed);
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let classes = [plan_classes(exp, Seat::White), plan_classes(exp, Seat::Grey)];
-    let tables = [policy_table(&exp.plans, Seat::White)?, policy_table(&exp.plans, Seat::Grey)?];
+    let library = interactive_inference::maze::policies::planning_library(
+        &exp.plans,
+        exp.variant.policy_filter == interactive_inference::engine::PolicyFilter::RecedingHorizon,
+    );
+    let tables = [policy_table(&library, Seat::White)?, policy_table(&library, Seat::Grey)?];
     let bar = ProgressBar::new(runs as u64);
     bar.set_style(
         ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} runs ({elapsed}, eta {eta})")

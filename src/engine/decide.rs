@@ -174,6 +174,7 @@ pub fn allowed_policies(model: &GenerativeModel, input: &StepInput<'_>) -> Vec<u
         .filter(|&k| match (model.options().policy_filter, history.last()) {
             (_, None) => true,
             (PolicyFilter::LastActionOnly, Some(&a)) => table.action(k, history.len() - 1) == a,
+            (PolicyFilter::RecedingHorizon, Some(_)) => true,
             (PolicyFilter::FullHistory, Some(_)) => {
                 history.iter().enumerate().all(|(tau, &a)| table.action(k, tau) == a)
             }

@@ -111,14 +111,15 @@ pub fn evaluate_policies(
     ws.cum_risk.resize(depth + 1, 0.0);
     ws.cum_amb.clear();
     ws.cum_amb.resize(depth + 1, 0.0);
+    let suffix_of = |k: usize| &table.sequence(k)[t..];
     let mut order: Vec<usize> = (0..policies.len()).collect();
-    order.sort_by(|&a, &b| table.sequence(policies[a])[t..].cmp(&table.sequence(policies[b])[t..]));
+    order.sort_by(|&a, &b| suffix_of(policies[a]).cmp(suffix_of(policies[b])));
     let full = model.options().efe == EfeTerms::Full;
     let mut previous: Option<&[usize]> = None;
     let mut beliefs: Vec<&[f64]> = Vec::with_capacity(n_f);
     let mut summaries: Vec<&[f64]> = Vec::with_capacity(n_f);
     for &i in &order {
-        let suffix = &table.sequence(policies[i])[t..];
+        let suffix = suffix_of(policies[i]);
         let shared = previous.map_or(0, |p| p.iter().zip(suffix).take_while(|(a, b)| a == b).count());
         for d in shared..depth {
             let nodes = &ws.paths[(i * depth + d) * n_f..(i * depth + d + 1) * n_f];

@@ -34,6 +34,10 @@ pub enum PolicyFilter {
     LastActionOnly,
     /// Consistent with every executed joint action of the trial.
     FullHistory,
+    /// No filter: the remaining part of every plan is re-scored from the current belief at
+    /// every step, so a partner whose moves match no plan cannot freeze the agent
+    /// (decision 0012).
+    RecedingHorizon,
 }
 
 /// Terms of the expected free energy (MODEL.md §11.1, §15 row 14).

@@ -258,7 +258,10 @@ pub fn build_agent_model(
         transitions,
         ln_preferences: ln_preferences(n, build.role, build.goal),
         ln_priors: vec![ln_own, ln_ctx, ln_other],
-        policies: policy_table(build.plans, build.seat)?,
+        policies: policy_table(
+            &super::policies::planning_library(build.plans, variant.policy_filter == crate::engine::PolicyFilter::RecedingHorizon),
+            build.seat,
+        )?,
         n_actions: N_JOINT,
         default_action: super::roles::JointAction::WAIT.index(),
         precision: build.precision,

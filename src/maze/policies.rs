@@ -180,3 +180,29 @@ pub fn plan_class(grid: &Grid, start: Cell, moves: &[Move], corridor: &[Cell]) -
         PlanClass::Short
     }
 }
+
+/// The plan library an agent plans with. The reference uses the plans as given. The
+/// receding-horizon variant adds every plan delayed by 1..T−1 steps (waits in front, the end cut
+/// at the horizon), so that at any step every tail of every plan can be chosen from the current
+/// belief (decision 0012). A delayed copy of plan `id` by `d` steps gets id `id + 1000·d`.
+pub fn planning_library(plans: &[DyadPlan], receding: bool) -> Vec<DyadPlan> {
+    let mut out: Vec<DyadPlan> = plans.to_vec();
+    if !receding {
+        return out;
+    }
+    let horizon = plans.first().map_or(0, |p| p.white.len());
+    for delay in 1..horizon {
+        for p in plans {
+            let shift = |m: &[Move]| {
+                let mut v = vec![Move::Wait; delay];
+                v.extend_from_slice(&m[..horizon - delay]);
+                v
+            };
+            let q = DyadPlan { id: p.id + 1000 * delay as u16, white: shift(&p.white), grey: shift(&p.grey) };
+            if !out.iter().any(|o| o.white == q.white && o.grey == q.grey) {
+                out.push(q);
+            }
+        }
+    }
+    out
+}

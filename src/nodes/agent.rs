@@ -21,7 +21,7 @@ use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
 /// Node parameters besides the experiment's.
-pub const NODE_PARAMS: [&str; 3] = ["seat", "discovery_timeout", "observers"];
+pub const NODE_PARAMS: [&str; 4] = ["seat", "discovery_timeout", "observers", "partner"];
 
 /// One agent's draws: everything but its own position and own-position observation.
 struct AgentDraws(ChaCha20Rng);
@@ -95,7 +95,14 @@ fn diagnostics(seat: Seat, run: usize, trial: usize, s: &StepRecord, ids: &[u16]
 /// Runs one seat for every run and trial of the experiment in `--params-file`.
 pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let (params, exp_args) = split_params(args, &NODE_PARAMS);
-    let cfg = exp_args.experiment()?;
+    let mut cfg = exp_args.experiment()?;
+    // A partner outside the model (a person, a replay) may match none of the agent's plans:
+    // re-plan from the current belief at every step (decision 0012).
+    match params.iter().rev().find(|(k, _)| k == "partner").map(|(_, v)| v.as_str()) {
+        None | Some("model") => {}
+        Some("external") => cfg.experiment.variant.policy_filter = crate::engine::PolicyFilter::RecedingHorizon,
+        Some(other) => return Err(NodeError::Setup(format!("-p partner:={other}: expected model or external"))),
+    }
     let exp = &cfg.experiment;
     let seat = match params.iter().rev().find(|(k, _)| k == "seat").map(|(_, v)| v.as_str()) {
         Some("white") => Seat::White,
@@ -129,7 +136,8 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         .map_err(|e| io(&e))?;
     let executor = smol::Executor::new();
     executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
-    let ids: Vec<u16> = exp.plans.iter().map(|p| p.id).collect();
+    let receding = exp.variant.policy_filter == crate::engine::PolicyFilter::RecedingHorizon;
+    let ids: Vec<u16> = crate::maze::policies::planning_library(&exp.plans, receding).iter().map(|p| p.id).collect();
     smol::block_on(executor.run(async {
         let deadline = Instant::now() + discovery_timeout;
         while action_pub.get_subscription_count(&node) < 1 + observers
