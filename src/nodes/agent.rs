@@ -122,10 +122,10 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let (_context, mut node) = make_node(args, &format!("{}_agent", seat.name()))?;
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
     let state_sub = node
-        .create_subscription::<WorldState>(&topic::<WorldState>(&node, args, topics::STATE, &default_qos())?, None)
+        .create_subscription::<WorldState>(&topic::<WorldState>(&node, args, topics::STATE, &default_qos())?, Some(super::reader_qos()))
         .map_err(|e| io(&e))?;
     let outcome_sub = node
-        .create_subscription::<TrialOutcome>(&topic::<TrialOutcome>(&node, args, topics::OUTCOME, &default_qos())?, None)
+        .create_subscription::<TrialOutcome>(&topic::<TrialOutcome>(&node, args, topics::OUTCOME, &default_qos())?, Some(super::reader_qos()))
         .map_err(|e| io(&e))?;
     let action_pub = node
         .create_publisher::<AgentAction>(&topic::<AgentAction>(&node, args, topics::ACTION, &default_qos())?, None)
@@ -187,67 +187,115 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                 .map_err(|e| io(&format!("{e:?}")))?;
             diag_pub.publish(diagnostics(seat, run, trial, s, &ids)).map_err(|e| io(&format!("{e:?}")))
         };
-        for run in 1..=cfg.raw.runs {
-            let mut draws = AgentDraws(stream(cfg.raw.seed, run as u64, 1 + seat.index() as u64));
-            let mut session = AgentSession::new(exp, seat);
-            for trial in 1..=exp.trials {
-                let key = (run as u32, trial as u32);
-                session.apply_changes_of_mind(exp, trial);
-                session.begin_trial(exp, is_rebuild_trial(exp, trial), &mut draws)?;
-                let model = session.model()?;
-                let own_start = exp.agent(seat).start;
-                let mut rt = AgentRuntime::new(seat, model, own_start, exp.agent(seat.other()).start);
-                let (mut t, mut acted) = (0usize, false);
-                let outcome = loop {
-                    let event = next_event(&mut pending, key).await?;
-                    if event.key() != key {
-                        pending.push_back(event);
-                        continue;
-                    }
-                    match event {
-                        Event::State(st) => {
-                            let step = st.step as usize;
-                            if st.cells.len() != 2 || st.observed_cells.len() != 2 || st.last_moves.len() != 2 || step == 0 {
-                                log::warn!("rejected malformed world state of step {step}");
-                                continue;
-                            }
-                            let (me, partner) = (seat.index(), seat.other().index());
-                            if step == 1 && !acted {
-                                rt.act(0, horizon, &mut draws, &mut ws)?;
-                            } else if acted && step == t + 2 {
-                                rt.observe(t, usize::from(st.cells[me]) - 1, usize::from(st.observed_cells[me]) - 1, &mut draws)?;
-                                let partner_move = Move::from_index(usize::from(st.last_moves[partner]).wrapping_sub(1))
-                                    .ok_or_else(|| NodeError::Io(format!("world state without the partner's move at step {step}")))?;
-                                let view = PartnerView { partner_move, partner_observation: usize::from(st.observed_cells[partner]) - 1 };
-                                rt.exchange(t + 1, view, &mut draws)?;
-                                rt.act(t + 1, horizon, &mut draws, &mut ws)?;
-                                t += 1;
-                            } else {
-                                log::warn!("rejected stale or duplicate world state of step {step}");
-                                continue;
-                            }
-                            acted = true;
-                            if let Some(s) = rt.steps().last() {
-                                publish(s, run, trial)?;
-                            }
-                        }
-                        Event::Outcome(o) => {
-                            if (o.steps as usize) < horizon && o.reason.is_empty() && acted {
-                                let cell = usize::from(o.final_cells.get(seat.index()).copied().unwrap_or(1)) - 1;
-                                rt.observe(t, cell, cell, &mut draws)?;
-                            }
-                            break o;
-                        }
-                    }
+        // Trials are driven by the world's step-1 states. An agent that joins late, or comes
+        // back after a crash, takes its seat at the next trial start it sees (fresh session if
+        // the run changed); in an undisturbed run this visits every trial in order.
+        let (runs, trials) = (cfg.raw.runs as u32, exp.trials as u32);
+        let mut session_run = 0u32;
+        let mut session = AgentSession::new(exp, seat);
+        let mut draws = AgentDraws(stream(cfg.raw.seed, 1, 1 + seat.index() as u64));
+        let mut next_trial = 1u32;
+        let mut finished = (0u32, 0u32);
+        while finished != (runs, trials) {
+            // The next trial start: the first step-1 state of a trial not yet played.
+            let start = loop {
+                let any = (0u32, 0u32);
+                let found = pending.iter().position(|e| matches!(e, Event::State(s) if s.step == 1 && (s.run, s.trial) > finished));
+                let ev = match found.and_then(|i| pending.remove(i)) {
+                    Some(e) => e,
+                    None => next_event(&mut pending, any).await?,
                 };
-                let reached = match outcome.outcome.as_str() {
-                    "red" => Some(Goal::Red),
-                    "blue" => Some(Goal::Blue),
-                    _ => None,
-                };
-                let last = rt.steps().last().map(|s| s.decision.posterior[factor::CONTEXT].clone());
-                session.end_trial(exp, reached, last.as_deref(), &mut draws)?;
+                match ev {
+                    Event::State(s) if s.step == 1 && (s.run, s.trial) > finished && s.run >= 1 && s.run <= runs && s.trial >= 1 && s.trial <= trials => break s,
+                    Event::State(s) if (s.run, s.trial) > finished => pending.push_back(Event::State(s)),
+                    Event::Outcome(o) if (o.run, o.trial) > finished => pending.push_back(Event::Outcome(o)),
+                    _ => {} // stale: a trial already played, or not part of this experiment
+                }
+                if pending.len() > 1000 {
+                    pending.drain(..500);
+                }
+            };
+            let (run, trial) = (start.run as usize, start.trial as usize);
+            if start.run != session_run {
+                session_run = start.run;
+                session = AgentSession::new(exp, seat);
+                draws = AgentDraws(stream(cfg.raw.seed, run as u64, 1 + seat.index() as u64));
+                next_trial = 1;
             }
+            if trial as u32 != next_trial {
+                log::warn!("{} joins at run {run} trial {trial} (expected trial {next_trial})", seat.name());
+            }
+            for skipped in next_trial as usize..trial {
+                session.apply_changes_of_mind(exp, skipped);
+            }
+            let key = (start.run, start.trial);
+            pending.push_front(Event::State(start));
+            session.apply_changes_of_mind(exp, trial);
+            session.begin_trial(exp, is_rebuild_trial(exp, trial), &mut draws)?;
+            let model = session.model()?;
+            let own_start = exp.agent(seat).start;
+            let mut rt = AgentRuntime::new(seat, model, own_start, exp.agent(seat.other()).start);
+            let (mut t, mut acted) = (0usize, false);
+            let outcome = loop {
+                let event = next_event(&mut pending, key).await?;
+                if event.key() != key {
+                    if event.key() > key {
+                        pending.push_back(event);
+                    }
+                    continue;
+                }
+                match event {
+                    Event::State(st) => {
+                        let step = st.step as usize;
+                        if st.cells.len() != 2 || st.observed_cells.len() != 2 || st.last_moves.len() != 2 || step == 0 {
+                            log::warn!("rejected malformed world state of step {step}");
+                            continue;
+                        }
+                        let (me, partner) = (seat.index(), seat.other().index());
+                        let cell_ok = |c: u16| c >= 1 && usize::from(c) <= exp.maze.grid.n_cells();
+                        if !st.cells.iter().chain(&st.observed_cells).all(|&c| cell_ok(c)) || st.last_moves.iter().any(|&m| m > 5) {
+                            log::warn!("rejected world state of step {step}: cell or move out of range");
+                            continue;
+                        }
+                        if step == 1 && !acted {
+                            rt.act(0, horizon, &mut draws, &mut ws)?;
+                        } else if acted && step == t + 2 {
+                            rt.observe(t, usize::from(st.cells[me]) - 1, usize::from(st.observed_cells[me]) - 1, &mut draws)?;
+                            let Some(partner_move) = Move::from_index(usize::from(st.last_moves[partner]).wrapping_sub(1)) else {
+                                log::warn!("rejected world state of step {step} without the partner's move");
+                                continue;
+                            };
+                            let view = PartnerView { partner_move, partner_observation: usize::from(st.observed_cells[partner]) - 1 };
+                            rt.exchange(t + 1, view, &mut draws)?;
+                            rt.act(t + 1, horizon, &mut draws, &mut ws)?;
+                            t += 1;
+                        } else {
+                            log::warn!("rejected stale or duplicate world state of step {step}");
+                            continue;
+                        }
+                        acted = true;
+                        if let Some(s) = rt.steps().last() {
+                            publish(s, run, trial)?;
+                        }
+                    }
+                    Event::Outcome(o) => {
+                        if (o.steps as usize) < horizon && o.reason.is_empty() && acted {
+                            let cell = usize::from(o.final_cells.get(seat.index()).copied().unwrap_or(1)).max(1) - 1;
+                            rt.observe(t, cell, cell, &mut draws)?;
+                        }
+                        break o;
+                    }
+                }
+            };
+            let reached = match outcome.outcome.as_str() {
+                "red" => Some(Goal::Red),
+                "blue" => Some(Goal::Blue),
+                _ => None,
+            };
+            let last = rt.steps().last().map(|s| s.decision.posterior[factor::CONTEXT].clone());
+            session.end_trial(exp, reached, last.as_deref(), &mut draws)?;
+            finished = key;
+            next_trial = key.1 + 1;
         }
         Ok(())
     }))

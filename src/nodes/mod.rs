@@ -32,6 +32,13 @@ pub fn default_qos() -> QosProfile {
     QosProfile::publisher_default().reliability_reliable(WhenFull::DEFAULT).history(History::KeepLast { depth: 10 })
 }
 
+/// For our own readers: the default with a deep history, so a burst (or a flood from a hostile
+/// peer) cannot evict a genuine sample before it is taken. Reader history depth takes no part
+/// in QoS matching.
+pub fn reader_qos() -> QosProfile {
+    default_qos().history(History::KeepLast { depth: 4096 })
+}
+
 /// Latched: the default plus transient-local durability.
 pub fn latched_qos() -> QosProfile {
     default_qos().durability(Durability::TransientLocal)

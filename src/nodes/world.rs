@@ -17,7 +17,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 /// Node parameters (`-p name:=value`) besides the experiment's.
-pub const NODE_PARAMS: [&str; 4] = ["step_timeout", "discovery_timeout", "out", "observers"];
+pub const NODE_PARAMS: [&str; 5] = ["step_timeout", "discovery_timeout", "out", "observers", "step_period"];
 
 /// The world's draws: each agent's next own position and own-position observation.
 struct WorldDraws(ChaCha20Rng);
@@ -71,6 +71,16 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let cfg = exp_args.experiment()?;
     let step_timeout = seconds(&params, "step_timeout", 10.0)?;
     let discovery_timeout = seconds(&params, "discovery_timeout", 30.0)?;
+    // Minimum wall time per step, so that people can follow (and join) the interaction.
+    let step_period = match params.iter().rev().find(|(k, _)| k == "step_period") {
+        None => Duration::ZERO,
+        Some((_, v)) => v
+            .parse::<f64>()
+            .ok()
+            .filter(|s| s.is_finite() && *s >= 0.0)
+            .map(Duration::from_secs_f64)
+            .ok_or_else(|| NodeError::Setup(format!("-p step_period:={v}: expected seconds >= 0")))?,
+    };
     let out = params.iter().rev().find(|(k, _)| k == "out").map(|(_, v)| PathBuf::from(v));
     // Readers besides the two agents (observers, recorders) to wait for before starting.
     let observers = match params.iter().rev().find(|(k, _)| k == "observers") {
@@ -90,7 +100,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         .create_publisher::<TrialOutcome>(&topic::<TrialOutcome>(&node, args, topics::OUTCOME, &default_qos())?, None)
         .map_err(|e| io(&e))?;
     let action_sub = node
-        .create_subscription::<AgentAction>(&topic::<AgentAction>(&node, args, topics::ACTION, &default_qos())?, None)
+        .create_subscription::<AgentAction>(&topic::<AgentAction>(&node, args, topics::ACTION, &default_qos())?, Some(super::reader_qos()))
         .map_err(|e| io(&e))?;
     let executor = smol::Executor::new();
     executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
@@ -142,7 +152,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                     &outcome_pub,
                     &action_sub,
                     &mut draws,
-                    step_timeout,
+                    (step_timeout, step_period),
                     &mut rejected,
                     &mut round_trips,
                 )
@@ -196,7 +206,7 @@ async fn play_trial(
     outcome_pub: &ros2_client::Publisher<TrialOutcome>,
     action_sub: &ros2_client::Subscription<AgentAction>,
     draws: &mut WorldDraws,
-    step_timeout: Duration,
+    (step_timeout, step_period): (Duration, Duration),
     rejected: &mut usize,
     round_trips: &mut Vec<Duration>,
 ) -> Result<String, NodeError> {
@@ -254,6 +264,9 @@ async fn play_trial(
             break;
         }
         round_trips.push(sent.elapsed());
+        if let Some(rest) = step_period.checked_sub(sent.elapsed()) {
+            smol::Timer::after(rest).await;
+        }
         if t + 1 < horizon {
             world.advance(t, [moves[0].unwrap_or(Move::Wait), moves[1].unwrap_or(Move::Wait)], draws)?;
             for s in Seat::BOTH {

@@ -1,0 +1,121 @@
+//! Failure cases over DDS: a killed agent turns its trials into recorded failures and the run
+//! goes on; when it comes back it is seated again; a late joiner still gets the latched layout.
+//! Inside the loopback-only namespace only.
+
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+struct Killer(Vec<Child>);
+
+impl Drop for Killer {
+    fn drop(&mut self) {
+        for c in &mut self.0 {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn node(bin: &str, domain: u16, params: &[String]) -> Child {
+    assert!(interactive_inference::nodes::only_loopback(), "refusing to open a DDS participant outside launch_scripts/isolated");
+    Command::new(bin)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .env("RUST_LOG", "error,rustdds=off,ros2_client=off")
+        .arg("--ros-args")
+        .arg("--params-file")
+        .arg(root().join("config/sim2_leader_red.yaml"))
+        .args(params.iter().flat_map(|p| ["-p".to_string(), p.clone()]))
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("node starts")
+}
+
+fn wait(child: &mut Child, limit: Duration) -> std::process::ExitStatus {
+    let deadline = Instant::now() + limit;
+    loop {
+        if let Some(s) = child.try_wait().expect("wait") {
+            return s;
+        }
+        assert!(Instant::now() < deadline, "a node did not finish in {limit:?}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn a_killed_agent_becomes_recorded_failures_and_is_seated_again_when_it_returns() {
+    assert!(interactive_inference::nodes::only_loopback(), "run under launch_scripts/isolated");
+    let domain = 81;
+    let out = std::env::temp_dir().join(format!("ii-fail-kill-{}", std::process::id()));
+    let common = vec!["runs:=1".to_string(), "trials:=14".to_string()];
+    let with = |extra: &[&str]| common.iter().cloned().chain(extra.iter().map(|s| s.to_string())).collect::<Vec<_>>();
+    let mut nodes = Killer(vec![
+        node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=white"])),
+        node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=grey"])),
+        node(
+            env!("CARGO_BIN_EXE_world_node"),
+            domain,
+            &with(&["step_period:=0.03", "step_timeout:=0.4", &format!("out:={}", out.display())]),
+        ),
+    ]);
+    std::thread::sleep(Duration::from_millis(1300));
+    nodes.0[1].kill().expect("kill grey");
+    let _ = nodes.0[1].wait();
+    std::thread::sleep(Duration::from_millis(1600));
+    nodes.0.push(node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=grey"])));
+    let world = wait(&mut nodes.0[2], Duration::from_secs(90));
+    assert!(world.success(), "the world must finish the run despite the crash: {world}");
+    let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 14, "every trial is recorded:\n{csv}");
+    let timed_out: Vec<usize> = rows.iter().enumerate().filter(|(_, r)| r[10] == "timeout: grey").map(|(i, _)| i + 1).collect();
+    assert!(!timed_out.is_empty(), "the crash left no recorded failure:\n{csv}");
+    assert!(rows.iter().filter(|r| r[10] == "timeout: grey").all(|r| r[2] == "fail"));
+    let last_timeout = *timed_out.last().unwrap();
+    let seated_again = rows.iter().skip(last_timeout).filter(|r| r[10].is_empty()).count();
+    assert!(seated_again >= 2, "grey was not seated again after trial {last_timeout}:\n{csv}");
+    assert!(rows[..timed_out[0] - 1].iter().all(|r| r[10].is_empty()), "failures before the crash:\n{csv}");
+    let white = wait(&mut nodes.0[0], Duration::from_secs(30));
+    assert!(white.success(), "the surviving agent must play on: {white}");
+}
+
+#[test]
+fn a_late_joiner_gets_the_latched_layout_and_the_rest_of_the_run() {
+    assert!(interactive_inference::nodes::only_loopback(), "run under launch_scripts/isolated");
+    let domain = 82;
+    let python = root().join(".venv/bin/python");
+    assert!(python.exists(), "run launch_scripts/setup.sh first");
+    let common = vec!["runs:=1".to_string(), "trials:=20".to_string()];
+    let with = |extra: &[&str]| common.iter().cloned().chain(extra.iter().map(|s| s.to_string())).collect::<Vec<_>>();
+    let mut nodes = Killer(vec![
+        node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=white"])),
+        node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=grey"])),
+        node(env!("CARGO_BIN_EXE_world_node"), domain, &with(&["step_period:=0.02"])),
+    ]);
+    std::thread::sleep(Duration::from_millis(1500));
+    let mut late = Command::new(&python)
+        .env("PEER_DOMAIN", domain.to_string())
+        .arg(root().join("tests/peers/cyclone_peer.py"))
+        .args(["observe", "--trials", "3", "--timeout", "60"])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let status = wait(&mut late, Duration::from_secs(90));
+    assert!(status.success());
+    let mut text = String::new();
+    use std::io::Read;
+    late.stdout.take().unwrap().read_to_string(&mut text).unwrap();
+    let v: serde_json::Value = serde_json::from_str(text.trim()).expect("observer JSON");
+    assert_eq!(v["counts"]["maze/layout"], 1, "the latched layout reaches a late joiner: {v}");
+    assert_eq!(v["layout"]["experiment"], "sim2_leader_red");
+    let first_trial = v["outcomes"][0]["trial"].as_u64().unwrap_or(0);
+    assert!(first_trial > 1, "the observer was meant to join late: {v}");
+    assert!(v["counts"]["world/state"].as_u64().unwrap_or(0) > 0);
+    for n in &mut nodes.0 {
+        assert!(wait(n, Duration::from_secs(60)).success());
+    }
+}
