@@ -4,6 +4,8 @@ string agent
 uint32 run
 uint32 trial
 uint32 step
+string goal                  # the goal its model uses this trial: "red" or "blue"
+float64[4] trial_prior       # the trial's prior context belief d2 (BB, BR, RB, RR)
 float64[4] context_belief    # posterior over (BB, BR, RB, RR), agent-relative (own goal first)
 float64 precision            # gamma after the precision iterations
 uint16[] allowed_policies    # original policy numbers (1..25 for the paper's library)

@@ -79,15 +79,16 @@ fn distributed_equals_offline(config: &str, domain: u16, runs: &str, trials: &st
         .status()
         .unwrap();
     assert!(status.success());
-    let columns = |text: &str| -> Vec<String> { text.lines().map(|l| l.split(',').take(10).collect::<Vec<_>>().join(",")).collect() };
+    // Every column: outcomes and paths from the world, beliefs, KL, P(long) and plan values
+    // from the agents' diagnostics; byte for byte.
     let dds = std::fs::read_to_string(out.join("dds/trials.csv")).expect("the world wrote trials.csv");
     let off = std::fs::read_to_string(offline.join("trials.csv")).unwrap();
-    let (dds, off) = (columns(&dds), columns(&off));
-    assert_eq!(dds.len(), off.len());
-    assert!(dds.len() > 1);
-    for (a, b) in dds.iter().zip(&off) {
+    assert!(dds.lines().count() > 1);
+    for (a, b) in dds.lines().zip(off.lines()) {
         assert_eq!(a, b, "distributed and offline trials differ");
     }
+    assert_eq!(dds, off);
+    let off: Vec<&str> = off.lines().collect();
     let outcomes: std::collections::BTreeSet<&str> = off.iter().skip(1).map(|l| l.split(',').nth(2).unwrap_or("")).collect();
     eprintln!("{config}: outcomes {outcomes:?}");
 }

@@ -69,16 +69,17 @@ fn a_killed_agent_becomes_recorded_failures_and_is_seated_again_when_it_returns(
     nodes.0.push(node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=grey"])));
     let world = wait(&mut nodes.0[2], Duration::from_secs(90));
     assert!(world.success(), "the world must finish the run despite the crash: {world}");
-    let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    let csv = std::fs::read_to_string(out.join("outcomes.csv")).unwrap();
+    assert_eq!(std::fs::read_to_string(out.join("trials.csv")).unwrap().lines().count(), 15);
     let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 14, "every trial is recorded:\n{csv}");
-    let timed_out: Vec<usize> = rows.iter().enumerate().filter(|(_, r)| r[10] == "timeout: grey").map(|(i, _)| i + 1).collect();
+    let timed_out: Vec<usize> = rows.iter().enumerate().filter(|(_, r)| r[4] == "timeout: grey").map(|(i, _)| i + 1).collect();
     assert!(!timed_out.is_empty(), "the crash left no recorded failure:\n{csv}");
-    assert!(rows.iter().filter(|r| r[10] == "timeout: grey").all(|r| r[2] == "fail"));
+    assert!(rows.iter().filter(|r| r[4] == "timeout: grey").all(|r| r[2] == "fail"));
     let last_timeout = *timed_out.last().unwrap();
-    let seated_again = rows.iter().skip(last_timeout).filter(|r| r[10].is_empty()).count();
+    let seated_again = rows.iter().skip(last_timeout).filter(|r| r[4].is_empty()).count();
     assert!(seated_again >= 2, "grey was not seated again after trial {last_timeout}:\n{csv}");
-    assert!(rows[..timed_out[0] - 1].iter().all(|r| r[10].is_empty()), "failures before the crash:\n{csv}");
+    assert!(rows[..timed_out[0] - 1].iter().all(|r| r[4].is_empty()), "failures before the crash:\n{csv}");
     let white = wait(&mut nodes.0[0], Duration::from_secs(30));
     assert!(white.success(), "the surviving agent must play on: {white}");
 }

@@ -171,10 +171,9 @@ fn garbage_on_the_action_topic_is_rejected_and_the_run_is_unchanged() {
         .status()
         .unwrap();
     assert!(status.success());
-    let cols = |t: &str| t.lines().map(|l| l.split(',').take(10).collect::<Vec<_>>().join(",")).collect::<Vec<_>>();
     assert_eq!(
-        cols(&std::fs::read_to_string(out.join("trials.csv")).unwrap()),
-        cols(&std::fs::read_to_string(offline.join("trials.csv")).unwrap()),
+        std::fs::read_to_string(out.join("trials.csv")).unwrap(),
+        std::fs::read_to_string(offline.join("trials.csv")).unwrap(),
         "garbage changed the run"
     );
     eprintln!("rejected {rejected} garbage actions");

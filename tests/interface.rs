@@ -32,6 +32,8 @@ fn samples() -> (MazeLayout, WorldState, AgentAction, AgentDiagnostics, TrialOut
         run: 3,
         trial: 7,
         step: 2,
+        goal: "red".into(),
+        trial_prior: [0.0, 0.0, 0.3, 0.7],
         context_belief: [0.6, 1e-7, 2e-7, 0.4 - 3e-7],
         precision: 0.5543559200962868,
         allowed_policies: vec![3, 14, 20],

@@ -82,6 +82,11 @@ impl AgentSession {
         Ok(())
     }
 
+    /// The goal the current model uses.
+    pub fn goal(&self) -> Option<Goal> {
+        self.built.as_ref().map(|b| b.goal)
+    }
+
     /// The model of the current trial.
     pub fn model(&self) -> Result<&AgentModel, SimError> {
         self.built.as_ref().map(|b| &b.model).ok_or_else(|| SimError::Draw("no trial has begun".into()))

@@ -112,6 +112,10 @@ pub struct AgentDiagnostics {
     pub trial: u32,
     /// Step.
     pub step: u32,
+    /// Goal of the agent's model this trial.
+    pub goal: String,
+    /// The trial's prior context belief.
+    pub trial_prior: [f64; 4],
     /// Context posterior (BB, BR, RB, RR).
     pub context_belief: [f64; 4],
     /// Precision γ.
@@ -237,6 +241,9 @@ impl AgentDiagnostics {
     /// Accepts only finite numbers, a normalised belief and aligned per-policy lists.
     pub fn validate(&self) -> Result<(), InterfaceError> {
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !finite(&self.trial_prior) || !["red", "blue"].contains(&self.goal.as_str()) {
+            return Err(reject(&format!("{}: bad goal {:?} or non-finite prior", self.agent, self.goal)));
+        }
         if !finite(&self.context_belief) || !self.precision.is_finite() || !finite(&self.action_marginal) {
             return Err(reject(&format!("{}: non-finite belief, precision or action marginal", self.agent)));
         }

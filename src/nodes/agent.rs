@@ -68,7 +68,7 @@ impl Event {
     }
 }
 
-fn diagnostics(seat: Seat, run: usize, trial: usize, s: &StepRecord, ids: &[u16]) -> AgentDiagnostics {
+fn diagnostics(seat: Seat, (run, trial): (usize, usize), (goal, prior): (Goal, &[f64]), s: &StepRecord, ids: &[u16]) -> AgentDiagnostics {
     let d = &s.decision;
     let mut belief = [0.0; 4];
     belief.iter_mut().zip(&d.posterior[factor::CONTEXT]).for_each(|(a, b)| *a = *b);
@@ -80,6 +80,12 @@ fn diagnostics(seat: Seat, run: usize, trial: usize, s: &StepRecord, ids: &[u16]
         run: run as u32,
         trial: trial as u32,
         step: s.t as u32 + 1,
+        goal: goal.name().to_string(),
+        trial_prior: {
+            let mut p = [0.0; 4];
+            p.iter_mut().zip(prior).for_each(|(a, b)| *a = *b);
+            p
+        },
         context_belief: belief,
         precision: d.precision,
         allowed_policies: d.allowed.iter().map(|&k| ids[k]).collect(),
@@ -172,7 +178,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         };
         let horizon = exp.horizon();
         let mut ws = Workspace::default();
-        let publish = |s: &StepRecord, run: usize, trial: usize| -> Result<(), NodeError> {
+        let publish = |s: &StepRecord, run: usize, trial: usize, goal: Goal, prior: &[f64]| -> Result<(), NodeError> {
             let joint = JointAction::from_index(s.action).unwrap_or(JointAction::WAIT);
             action_pub
                 .publish(AgentAction {
@@ -185,7 +191,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                     predicted_other_move: joint.other.index() as u8 + 1,
                 })
                 .map_err(|e| io(&format!("{e:?}")))?;
-            diag_pub.publish(diagnostics(seat, run, trial, s, &ids)).map_err(|e| io(&format!("{e:?}")))
+            diag_pub.publish(diagnostics(seat, (run, trial), (goal, prior), s, &ids)).map_err(|e| io(&format!("{e:?}")))
         };
         // Trials are driven by the world's step-1 states. An agent that joins late, or comes
         // back after a crash, takes its seat at the next trial start it sees (fresh session if
@@ -233,6 +239,8 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
             session.apply_changes_of_mind(exp, trial);
             session.begin_trial(exp, is_rebuild_trial(exp, trial), &mut draws)?;
             let model = session.model()?;
+            let goal = session.goal().ok_or_else(|| NodeError::Sim(SimError::Draw("no goal".into())))?;
+            let prior = session.belief().to_vec();
             let own_start = exp.agent(seat).start;
             let mut rt = AgentRuntime::new(seat, model, own_start, exp.agent(seat.other()).start);
             let (mut t, mut acted) = (0usize, false);
@@ -275,7 +283,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                         }
                         acted = true;
                         if let Some(s) = rt.steps().last() {
-                            publish(s, run, trial)?;
+                            publish(s, run, trial, goal, &prior)?;
                         }
                     }
                     Event::Outcome(o) => {

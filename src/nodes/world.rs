@@ -9,8 +9,12 @@ use crate::dyad::world::World;
 use crate::dyad::{DrawSource, Experiment};
 use crate::error::{NodeError, SimError};
 use crate::interface::msgs::Expectation;
-use crate::interface::{AgentAction, MazeLayout, TrialOutcome, WorldState};
-use crate::maze::{Cell, Move, Seat};
+use crate::interface::{AgentAction, AgentDiagnostics, MazeLayout, TrialOutcome, WorldState};
+use crate::maze::policies::{plan_class, planning_library};
+use crate::maze::{Cell, Move, PlanClass, Seat};
+use crate::metrics::{metrics_from_views, AgentTrialView, FirstStepView};
+use crate::output::trials_csv;
+use std::collections::BTreeMap;
 use crate::ros_args::RosArgs;
 use rand_chacha::ChaCha20Rng;
 use std::path::PathBuf;
@@ -102,9 +106,17 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let action_sub = node
         .create_subscription::<AgentAction>(&topic::<AgentAction>(&node, args, topics::ACTION, &default_qos())?, Some(super::reader_qos()))
         .map_err(|e| io(&e))?;
+    let diag_subs = Seat::BOTH
+        .iter()
+        .map(|s| {
+            let t = topic::<AgentDiagnostics>(&node, args, &topics::diagnostics(s.name()), &default_qos())?;
+            node.create_subscription::<AgentDiagnostics>(&t, Some(super::reader_qos())).map_err(|e| io(&e))
+        })
+        .collect::<Result<Vec<_>, NodeError>>()?;
     let executor = smol::Executor::new();
     executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
     smol::block_on(executor.run(async {
+        let mut diags = Diagnostics::new(exp);
         let g = &exp.maze.grid;
         let layout = MazeLayout {
             stamp: now_stamp(),
@@ -137,14 +149,14 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
             smol::Timer::after(Duration::from_millis(10)).await;
         }
         log::info!("{}: both agents matched, starting {} runs x {} trials", exp.name, cfg.raw.runs, exp.trials);
-        let mut csv = String::from(WORLD_HEADER);
+        let mut played: Vec<PlayedTrial> = Vec::new();
         let mut rejected = 0usize;
         let mut round_trips: Vec<Duration> = Vec::new();
         let started = Instant::now();
         for run in 1..=cfg.raw.runs {
             let mut draws = WorldDraws(stream(cfg.raw.seed, run as u64, 0));
             for trial in 1..=exp.trials {
-                let row = play_trial(
+                let trial_record = play_trial(
                     exp,
                     run,
                     trial,
@@ -157,7 +169,8 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                     &mut round_trips,
                 )
                 .await?;
-                csv.push_str(&row);
+                played.push(trial_record);
+                diags.drain(&diag_subs);
             }
         }
         let wall = started.elapsed();
@@ -175,9 +188,17 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
             wall.as_secs_f64()
         );
         log::info!("{}", timing.replace('\n', "  "));
+        // Diagnostics may trail the last actions a little: give them a moment.
+        let until = Instant::now() + Duration::from_millis(500);
+        while !diags.complete(&played) && Instant::now() < until {
+            diags.drain(&diag_subs);
+            smol::Timer::after(Duration::from_millis(5)).await;
+        }
         if let Some(dir) = &out {
+            let (csv, outcomes) = diags.rows(exp, &played);
             std::fs::create_dir_all(dir).map_err(|e| io(&e))?;
             std::fs::write(dir.join("trials.csv"), &csv).map_err(|e| io(&e))?;
+            std::fs::write(dir.join("outcomes.csv"), &outcomes).map_err(|e| io(&e))?;
             std::fs::write(dir.join("timing.txt"), &timing).map_err(|e| io(&e))?;
         }
         // Let the last outcome reach the agents before the participant goes away.
@@ -193,9 +214,95 @@ fn log_rejection(count: usize, what: &dyn std::fmt::Display) {
     }
 }
 
-/// The world's columns of `trials.csv` (same names as `simulate`'s).
-pub const WORLD_HEADER: &str =
-    "run,trial,outcome,t_end,white_path,grey_path,white_class,grey_class,white_perimeter,grey_perimeter,reason\n";
+/// What the world saw of one trial.
+#[derive(Debug, Clone)]
+pub struct PlayedTrial {
+    run: u32,
+    trial: u32,
+    outcome: &'static str,
+    t_end: usize,
+    paths: [Vec<Cell>; 2],
+    reason: String,
+}
+
+#[derive(Debug, Clone, Default)]
+struct AgentParts {
+    goal: Option<&'static str>,
+    prior: Option<[f64; 4]>,
+    first: Option<FirstStepView>,
+    step2: Option<Vec<f64>>,
+}
+
+/// The agents' diagnostics the world needs for the agent-side columns of `trials.csv`.
+struct Diagnostics {
+    index_of: BTreeMap<u16, usize>,
+    classes: [Vec<PlanClass>; 2],
+    parts: BTreeMap<(u32, u32, usize), AgentParts>,
+}
+
+impl Diagnostics {
+    fn new(exp: &Experiment) -> Self {
+        // Ids of the widest library any agent may plan with (the receding one contains the
+        // reference plans first).
+        let library = planning_library(&exp.plans, true);
+        let classes = Seat::BOTH.map(|seat| {
+            library.iter().map(|p| plan_class(&exp.maze.grid, exp.agent(seat).start, p.moves(seat), &exp.maze.corridor)).collect()
+        });
+        let index_of = library.iter().enumerate().map(|(i, p)| (p.id, i)).collect();
+        Self { index_of, classes, parts: BTreeMap::new() }
+    }
+
+    fn drain(&mut self, subs: &[ros2_client::Subscription<AgentDiagnostics>]) {
+        for (seat, sub) in subs.iter().enumerate() {
+            while let Ok(Some((d, _))) = sub.take() {
+                if d.validate().is_err() || d.agent != Seat::BOTH[seat].name() {
+                    continue;
+                }
+                let entry = self.parts.entry((d.run, d.trial, seat)).or_default();
+                match d.step {
+                    1 => {
+                        entry.goal = Some(if d.goal == "red" { "red" } else { "blue" });
+                        entry.prior = Some(d.trial_prior);
+                        let allowed: Option<Vec<usize>> = d.allowed_policies.iter().map(|id| self.index_of.get(id).copied()).collect();
+                        entry.first = allowed.map(|allowed| FirstStepView { allowed, pi: d.policy_posterior.clone(), g: d.policy_values.clone() });
+                    }
+                    2 => entry.step2 = Some(d.context_belief.to_vec()),
+                    _ => {}
+                }
+            }
+        }
+    }
+
+    fn complete(&self, played: &[PlayedTrial]) -> bool {
+        played.iter().all(|p| {
+            (0..2).all(|s| {
+                self.parts.get(&(p.run, p.trial, s)).is_some_and(|a| a.first.is_some() && (p.t_end < 2 || a.step2.is_some()))
+            })
+        })
+    }
+
+    /// `trials.csv` in `simulate`'s format, and `outcomes.csv` with the failure reasons.
+    fn rows(&self, exp: &Experiment, played: &[PlayedTrial]) -> (String, String) {
+        let mut csv = trials_csv::header_line();
+        let mut outcomes = String::from("run,trial,outcome,steps,reason\n");
+        for p in played {
+            let views = [0usize, 1].map(|s| {
+                let a = self.parts.get(&(p.run, p.trial, s)).cloned().unwrap_or_default();
+                AgentTrialView {
+                    path: p.paths[s].clone(),
+                    goal: a.goal.unwrap_or("unknown"),
+                    prior: a.prior.unwrap_or([f64::NAN; 4]),
+                    first_step: a.first,
+                    context_step2: a.step2,
+                }
+            });
+            let m = metrics_from_views(exp, (p.run as usize, p.trial as usize, p.outcome, p.t_end), views, &self.classes);
+            csv.push_str(&trials_csv::row_line(&m));
+            outcomes.push_str(&format!("{},{},{},{},{}\n", p.run, p.trial, p.outcome, p.t_end, p.reason));
+        }
+        (csv, outcomes)
+    }
+}
 
 #[allow(clippy::too_many_arguments)]
 async fn play_trial(
@@ -209,7 +316,7 @@ async fn play_trial(
     (step_timeout, step_period): (Duration, Duration),
     rejected: &mut usize,
     round_trips: &mut Vec<Duration>,
-) -> Result<String, NodeError> {
+) -> Result<PlayedTrial, NodeError> {
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
     let horizon = exp.horizon();
     let starts = [exp.agents[0].start, exp.agents[1].start];
@@ -294,21 +401,5 @@ async fn play_trial(
             reason: reason.clone(),
         })
         .map_err(|e| io(&format!("{e:?}")))?;
-    let mut row = format!("{run},{trial},{outcome},{t_end}");
-    for p in &mut paths {
-        p.truncate(horizon.min(t_end + 1));
-        row.push(',');
-        row.push_str(&p.iter().map(|c| c.number().to_string()).collect::<Vec<_>>().join("-"));
-    }
-    for p in &paths {
-        let short = p.iter().any(|c| exp.maze.corridor.contains(c));
-        row.push_str(if short { ",short" } else { ",long" });
-    }
-    for (i, p) in paths.iter().enumerate() {
-        let moved = p.iter().any(|&c| c != starts[i]);
-        let short = p.iter().any(|c| exp.maze.corridor.contains(c));
-        row.push_str(&format!(",{}", moved && !short));
-    }
-    row.push_str(&format!(",{reason}\n"));
-    Ok(row)
+    Ok(PlayedTrial { run: run as u32, trial: trial as u32, outcome, t_end, paths, reason })
 }

@@ -82,6 +82,8 @@ class AgentDiagnostics(IdlStruct, typename=PKG + "AgentDiagnostics_"):
     run: uint32
     trial: uint32
     step: uint32
+    goal: str
+    trial_prior: array[float64, 4]
     context_belief: array[float64, 4]
     precision: float64
     allowed_policies: sequence[uint16]
