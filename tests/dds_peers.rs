@@ -36,9 +36,13 @@ fn start_isolated_check() {
 }
 
 fn rust_node(bin: &str, domain: u16, params: &[String]) -> Child {
+    rust_node_logging(bin, domain, params, "warn,rustdds=error,ros2_client=off")
+}
+
+fn rust_node_logging(bin: &str, domain: u16, params: &[String], filter: &str) -> Child {
     Command::new(bin)
         .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("RUST_LOG", "warn,rustdds=error,ros2_client=off")
+        .env("RUST_LOG", filter)
         .arg("--ros-args")
         .arg("--params-file")
         .arg(root().join("config/sim2_leader_red.yaml"))
@@ -93,7 +97,7 @@ fn an_observer_decodes_every_topic() {
     }
     let mut world = common.to_vec();
     world.push(format!("out:={}", out.display()));
-    all.0.push(rust_node(env!("CARGO_BIN_EXE_world_node"), domain, &world));
+    all.0.push(rust_node_logging(env!("CARGO_BIN_EXE_world_node"), domain, &world, "info,rustdds=error,ros2_client=off"));
     let summary = finish(&mut all.0[0], Duration::from_secs(90));
     for c in all.0.iter_mut().skip(1) {
         finish(c, Duration::from_secs(30));
@@ -110,6 +114,12 @@ fn an_observer_decodes_every_topic() {
     assert_eq!(c["agents/grey/diagnostics"], steps, "{v}");
     assert_eq!(v["layout"]["red"], 10);
     assert_eq!(v["beliefs_ok"], true);
+    // The nodes' log records reach /rosout (as well as the terminal).
+    let rosout = v["rosout"].as_array().expect("rosout records");
+    assert!(
+        rosout.iter().any(|r| r["name"] == "maze_world" && r["msg"].as_str().unwrap_or("").contains("step_round_trip_median_us")),
+        "no /rosout record from the world: {rosout:?}"
+    );
     let world_outcomes: Vec<String> = csv.lines().skip(1).map(|l| l.split(',').nth(2).unwrap_or("").to_string()).collect();
     let seen: Vec<String> = v["outcomes"].as_array().unwrap().iter().map(|o| o["outcome"].as_str().unwrap_or("").to_string()).collect();
     assert_eq!(seen, world_outcomes);

@@ -2,7 +2,7 @@
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info,rustdds=error,ros2_client=warn")).init();
+    interactive_inference::nodes::rosout::init("info,rustdds=error,ros2_client=warn");
     let result = interactive_inference::ros_args::parse(std::env::args().skip(1))
         .map_err(|e| interactive_inference::error::NodeError::Setup(e))
         .and_then(|a| interactive_inference::nodes::world::run(&a));

@@ -147,7 +147,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     smol::block_on(executor.run(async {
         let deadline = Instant::now() + discovery_timeout;
         while action_pub.get_subscription_count(&node) < 1 + observers
-            || diag_pub.get_subscription_count(&node) < observers
+            || diag_pub.get_subscription_count(&node) < 1 + observers
             || state_sub.get_publisher_count(&node) < 1
         {
             if Instant::now() > deadline {

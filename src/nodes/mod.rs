@@ -3,6 +3,7 @@
 //! `World`, `AgentSession` and `AgentRuntime`; the science is in the core.
 
 pub mod agent;
+pub mod rosout;
 pub mod world;
 
 use crate::error::NodeError;
@@ -69,6 +70,7 @@ pub fn make_node(args: &RosArgs, default_name: &str) -> Result<(Context, Node), 
     let ns = args.namespace.clone().unwrap_or_else(|| "/".to_string());
     let node_name = NodeName::new(&ns, &name).map_err(|e| setup(&format!("node name {ns}/{name}: {e:?}")))?;
     let node = context.new_node(node_name, NodeOptions::new().enable_rosout(true)).map_err(|e| setup(&e))?;
+    rosout::attach(&node);
     Ok((context, node))
 }
 

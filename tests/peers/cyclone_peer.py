@@ -107,6 +107,18 @@ class TrialOutcome(IdlStruct, typename=PKG + "TrialOutcome_"):
     reason: str
 
 
+@dataclass
+@annotate.final
+class Log(IdlStruct, typename="rcl_interfaces::msg::dds_::Log_"):
+    stamp: Time
+    level: uint8
+    name: str
+    msg: str
+    file: str
+    function: str
+    line: uint32
+
+
 def qos(latched=False, depth=10):
     policies = [
         Policy.Reliability.Reliable(duration(milliseconds=100)),
@@ -141,6 +153,10 @@ def observe(dp, args):
     readers = {name: DataReader(dp, Topic(dp, "rt/" + name, t, qos=qos(l)), qos=qos(l, depth=10000)) for name, (t, l) in specs.items()}
     counts = {name: 0 for name in specs}
     outcomes, layout, beliefs_ok = [], None, True
+    # /rosout: best effort so that it matches whatever reliability the writer offers.
+    rosout_qos = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(1000), Policy.DataRepresentation(use_cdrv0_representation=True))
+    rosout = DataReader(dp, Topic(dp, "rt/rosout", Log, qos=rosout_qos), qos=rosout_qos)
+    logs = []
     deadline = time.time() + args.timeout
     drain_until = None
     while time.time() < deadline and (drain_until is None or time.time() < drain_until):
@@ -157,8 +173,11 @@ def observe(dp, args):
                     outcomes.append({"run": sample.run, "trial": sample.trial, "outcome": sample.outcome, "steps": sample.steps})
                 elif name.endswith("diagnostics"):
                     beliefs_ok &= abs(sum(sample.context_belief) - 1.0) < 1e-9 and len(sample.policy_values) == len(sample.allowed_policies)
+        for record in rosout.take(N=100):
+            if isinstance(record, Log):
+                logs.append({"name": record.name, "level": record.level, "msg": record.msg})
         time.sleep(0.002)
-    print(json.dumps({"counts": counts, "outcomes": outcomes, "layout": layout, "beliefs_ok": bool(beliefs_ok)}))
+    print(json.dumps({"counts": counts, "outcomes": outcomes, "layout": layout, "beliefs_ok": bool(beliefs_ok), "rosout": logs}))
 
 
 def seat(dp, args):
