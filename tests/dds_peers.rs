@@ -112,6 +112,10 @@ fn an_observer_decodes_every_topic() {
     assert_eq!(c["agents/action"], 2 * steps, "{v}");
     assert_eq!(c["agents/white/diagnostics"], steps, "{v}");
     assert_eq!(c["agents/grey/diagnostics"], steps, "{v}");
+    assert_eq!(c["agents/white/pose"], steps, "{v}");
+    assert_eq!(c["agents/grey/pose"], steps, "{v}");
+    assert_eq!(c["maze/markers"], 1, "{v}");
+    assert_eq!(v["markers"], 24, "walls, two buttons and 21 cell labels: {v}");
     assert_eq!(v["layout"]["red"], 10);
     assert_eq!(v["beliefs_ok"], true);
     // The nodes' log records reach /rosout (as well as the terminal).

@@ -124,6 +124,46 @@ fn cdr_bytes_equal_those_rosbags_serialises_from_the_msg_text() {
 }
 
 #[test]
+fn standard_types_match_rosbags_jazzy_definitions() {
+    use interactive_inference::interface::std_types::{cell_pose, maze_markers, Header, PoseStamped};
+    let stamp = Time { sec: 5, nanosec: 7 };
+    let pose = PoseStamped { header: Header { stamp, frame_id: "maze".into() }, pose: cell_pose(2, 4) };
+    let markers = maze_markers(&interactive_inference::maze::Maze::paper(), stamp);
+    assert_eq!(markers.markers.len(), 1 + 2 + 21);
+    assert_eq!(markers.markers[0].points.len(), 4, "four wall cells");
+    let ours = [encode(&pose).unwrap(), encode(&markers).unwrap()];
+    let items = serde_json::json!([
+        {"type": "geometry_msgs/msg/PoseStamped", "value": pose},
+        {"type": "visualization_msgs/msg/MarkerArray", "value": markers},
+    ]);
+    let theirs = rosbags_hex(&items);
+    for (o, t) in ours.iter().zip(&theirs) {
+        let hex: String = o.iter().map(|b| format!("{b:02x}")).collect();
+        assert_eq!(&hex, t, "standard type CDR differs from rosbags (Jazzy)");
+    }
+}
+
+/// CDR hex strings rosbags produces for `items` (type + JSON value), from msg/ and its own
+/// Jazzy type store.
+fn rosbags_hex(items: &serde_json::Value) -> Vec<String> {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let python = std::env::var_os("II_PYTHON").map(PathBuf::from).unwrap_or_else(|| root.join(".venv/bin/python"));
+    assert!(python.exists(), "{} is missing: run launch_scripts/setup.sh", python.display());
+    let mut child = std::process::Command::new(&python)
+        .arg(root.join("tests/peers/rosbags_cdr.py"))
+        .arg(root.join("msg"))
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .expect("python starts");
+    use std::io::Write;
+    child.stdin.take().unwrap().write_all(items.to_string().as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "rosbags failed");
+    String::from_utf8(out.stdout).unwrap().lines().map(str::to_string).collect()
+}
+
+#[test]
 fn malformed_bytes_are_errors_not_panics() {
     let (_, state, ..) = samples();
     let bytes = encode(&state).unwrap();

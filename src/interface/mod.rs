@@ -7,6 +7,7 @@
 pub mod cdr;
 pub mod msg_def;
 pub mod msgs;
+pub mod std_types;
 
 pub use cdr::{decode, encode};
 pub use msgs::{AgentAction, AgentDiagnostics, MazeLayout, RosMessage, Time, TrialOutcome, WorldState};

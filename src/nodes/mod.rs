@@ -7,7 +7,7 @@ pub mod rosout;
 pub mod world;
 
 use crate::error::NodeError;
-use crate::interface::RosMessage;
+use crate::interface::std_types::TypeName;
 use crate::ros_args::RosArgs;
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile};
@@ -26,6 +26,12 @@ pub mod topics {
     pub fn diagnostics(seat: &str) -> String {
         format!("agents/{seat}/diagnostics")
     }
+    /// Agent pose for standard viewers (`agents/<seat>/pose`, `geometry_msgs/PoseStamped`).
+    pub fn pose(seat: &str) -> String {
+        format!("agents/{seat}/pose")
+    }
+    /// Maze markers for standard viewers (latched `visualization_msgs/MarkerArray`).
+    pub const MARKERS: &str = "maze/markers";
 }
 
 /// rclpy's default QoS: reliable, volatile, keep-last 10.
@@ -75,12 +81,12 @@ pub fn make_node(args: &RosArgs, default_name: &str) -> Result<(Context, Node), 
 }
 
 /// The DDS topic for message type `T` at `topic` (remapped, relative to the namespace).
-pub fn topic<T: RosMessage>(node: &Node, args: &RosArgs, topic: &str, qos: &QosProfile) -> Result<rustdds::Topic, NodeError> {
+pub fn topic<T: TypeName>(node: &Node, args: &RosArgs, topic: &str, qos: &QosProfile) -> Result<rustdds::Topic, NodeError> {
     let ns = node.namespace().to_string();
     let full = if topic.starts_with('/') { topic.to_string() } else { format!("{}/{}", ns.trim_end_matches('/'), topic) };
     let target = args.remap(&full).to_string();
     let name = Name::parse(&target).map_err(|e| NodeError::Setup(format!("topic {target}: {e:?}")))?;
-    node.create_topic(&name, MessageTypeName::new(crate::interface::msgs::PACKAGE, T::NAME), qos)
+    node.create_topic(&name, MessageTypeName::new(T::PACKAGE, T::NAME), qos)
         .map_err(|e| NodeError::Setup(format!("topic {target}: {e}")))
 }
 

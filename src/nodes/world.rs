@@ -9,6 +9,7 @@ use crate::dyad::world::World;
 use crate::dyad::{DrawSource, Experiment};
 use crate::error::{NodeError, SimError};
 use crate::interface::msgs::Expectation;
+use crate::interface::std_types::{cell_pose, maze_markers, Header, MarkerArray, PoseStamped, MAZE_FRAME};
 use crate::interface::{AgentAction, AgentDiagnostics, MazeLayout, TrialOutcome, WorldState};
 use crate::maze::policies::{plan_class, planning_library};
 use crate::maze::{Cell, Move, PlanClass, Seat};
@@ -103,6 +104,16 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let outcome_pub = node
         .create_publisher::<TrialOutcome>(&topic::<TrialOutcome>(&node, args, topics::OUTCOME, &default_qos())?, None)
         .map_err(|e| io(&e))?;
+    let markers_pub = node
+        .create_publisher::<MarkerArray>(&topic::<MarkerArray>(&node, args, topics::MARKERS, &latched_qos())?, None)
+        .map_err(|e| io(&e))?;
+    let pose_pubs = Seat::BOTH
+        .iter()
+        .map(|s| {
+            let t = topic::<PoseStamped>(&node, args, &topics::pose(s.name()), &default_qos())?;
+            node.create_publisher::<PoseStamped>(&t, None).map_err(|e| io(&e))
+        })
+        .collect::<Result<Vec<_>, NodeError>>()?;
     let action_sub = node
         .create_subscription::<AgentAction>(&topic::<AgentAction>(&node, args, topics::ACTION, &default_qos())?, Some(super::reader_qos()))
         .map_err(|e| io(&e))?;
@@ -131,12 +142,14 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
             agent_starts: exp.agents.iter().map(|a| a.start.number() as u16).collect(),
         };
         layout_pub.publish(layout).map_err(|e| io(&format!("{e:?}")))?;
+        markers_pub.publish(maze_markers(&exp.maze, now_stamp())).map_err(|e| io(&format!("{e:?}")))?;
         // Wait on discovery, not on sleeps: both agents read state and outcome, and write actions.
         let deadline = Instant::now() + discovery_timeout;
         let readers = 2 + observers;
         while state_pub.get_subscription_count(&node) < readers
             || outcome_pub.get_subscription_count(&node) < readers
             || action_sub.get_publisher_count(&node) < 2
+            || pose_pubs.iter().any(|p| p.get_subscription_count(&node) < observers)
         {
             if Instant::now() > deadline {
                 return Err(NodeError::Timeout(format!(
@@ -161,7 +174,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                     run,
                     trial,
                     &state_pub,
-                    &outcome_pub,
+                    (&outcome_pub, &pose_pubs),
                     &action_sub,
                     &mut draws,
                     (step_timeout, step_period),
@@ -310,7 +323,7 @@ async fn play_trial(
     run: usize,
     trial: usize,
     state_pub: &ros2_client::Publisher<WorldState>,
-    outcome_pub: &ros2_client::Publisher<TrialOutcome>,
+    (outcome_pub, pose_pubs): (&ros2_client::Publisher<TrialOutcome>, &[ros2_client::Publisher<PoseStamped>]),
     action_sub: &ros2_client::Subscription<AgentAction>,
     draws: &mut WorldDraws,
     (step_timeout, step_period): (Duration, Duration),
@@ -337,6 +350,11 @@ async fn play_trial(
         };
         let sent = Instant::now();
         state_pub.publish(state).map_err(|e| io(&format!("{e:?}")))?;
+        for (seat, pose_pub) in Seat::BOTH.iter().zip(pose_pubs) {
+            let (r, c) = exp.maze.grid.coords(Cell::from_index(world.cell(*seat)));
+            let header = Header { stamp: super::now_stamp(), frame_id: MAZE_FRAME.to_string() };
+            pose_pub.publish(PoseStamped { header, pose: cell_pose(r, c) }).map_err(|e| io(&format!("{e:?}")))?;
+        }
         let expect = Expectation { agents: &names, n_cells: exp.maze.grid.n_cells(), run: run as u32, trial: trial as u32, step: t as u32 + 1 };
         let mut moves: [Option<Move>; 2] = [None, None];
         let deadline = Instant::now() + step_timeout;

@@ -19,7 +19,7 @@ import cyclonedds.idl.annotations as annotate
 from cyclonedds.core import Policy, Qos
 from cyclonedds.domain import DomainParticipant
 from cyclonedds.idl import IdlStruct
-from cyclonedds.idl.types import array, float64, int32, sequence, uint8, uint16, uint32
+from cyclonedds.idl.types import array, float32, float64, int32, sequence, uint8, uint16, uint32
 from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
@@ -97,6 +97,120 @@ class AgentDiagnostics(IdlStruct, typename=PKG + "AgentDiagnostics_"):
 
 @dataclass
 @annotate.final
+class Header(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
+    stamp: Time
+    frame_id: str
+
+
+@dataclass
+@annotate.final
+class Point(IdlStruct, typename="geometry_msgs::msg::dds_::Point_"):
+    x: float64
+    y: float64
+    z: float64
+
+
+@dataclass
+@annotate.final
+class Quaternion(IdlStruct, typename="geometry_msgs::msg::dds_::Quaternion_"):
+    x: float64
+    y: float64
+    z: float64
+    w: float64
+
+
+@dataclass
+@annotate.final
+class Pose(IdlStruct, typename="geometry_msgs::msg::dds_::Pose_"):
+    position: Point
+    orientation: Quaternion
+
+
+@dataclass
+@annotate.final
+class PoseStamped(IdlStruct, typename="geometry_msgs::msg::dds_::PoseStamped_"):
+    header: Header
+    pose: Pose
+
+
+@dataclass
+@annotate.final
+class Vector3(IdlStruct, typename="geometry_msgs::msg::dds_::Vector3_"):
+    x: float64
+    y: float64
+    z: float64
+
+
+@dataclass
+@annotate.final
+class ColorRGBA(IdlStruct, typename="std_msgs::msg::dds_::ColorRGBA_"):
+    r: float32
+    g: float32
+    b: float32
+    a: float32
+
+
+@dataclass
+@annotate.final
+class Duration(IdlStruct, typename="builtin_interfaces::msg::dds_::Duration_"):
+    sec: int32
+    nanosec: uint32
+
+
+@dataclass
+@annotate.final
+class CompressedImage(IdlStruct, typename="sensor_msgs::msg::dds_::CompressedImage_"):
+    header: Header
+    format: str
+    data: sequence[uint8]
+
+
+@dataclass
+@annotate.final
+class UVCoordinate(IdlStruct, typename="visualization_msgs::msg::dds_::UVCoordinate_"):
+    u: float32
+    v: float32
+
+
+@dataclass
+@annotate.final
+class MeshFile(IdlStruct, typename="visualization_msgs::msg::dds_::MeshFile_"):
+    filename: str
+    data: sequence[uint8]
+
+
+@dataclass
+@annotate.final
+class Marker(IdlStruct, typename="visualization_msgs::msg::dds_::Marker_"):
+    header: Header
+    ns: str
+    id: int32
+    type: int32
+    action: int32
+    pose: Pose
+    scale: Vector3
+    color: ColorRGBA
+    lifetime: Duration
+    frame_locked: bool
+    points: sequence[Point]
+    colors: sequence[ColorRGBA]
+    texture_resource: str
+    texture: CompressedImage
+    uv_coordinates: sequence[UVCoordinate]
+    text: str
+    mesh_resource: str
+    mesh_file: MeshFile
+    mesh_use_embedded_materials: bool
+
+
+@dataclass
+@annotate.final
+class MarkerArray(IdlStruct, typename="visualization_msgs::msg::dds_::MarkerArray_"):
+    markers: sequence[Marker]
+
+
+@dataclass
+@annotate.final
 class TrialOutcome(IdlStruct, typename=PKG + "TrialOutcome_"):
     stamp: Time
     run: uint32
@@ -147,12 +261,16 @@ def observe(dp, args):
         "agents/action": (AgentAction, False),
         "agents/white/diagnostics": (AgentDiagnostics, False),
         "agents/grey/diagnostics": (AgentDiagnostics, False),
+        "maze/markers": (MarkerArray, True),
+        "agents/white/pose": (PoseStamped, False),
+        "agents/grey/pose": (PoseStamped, False),
     }
     # A deep reader history so bursts are not overwritten before they are taken (the history
     # depth of a reader does not take part in matching).
     readers = {name: DataReader(dp, Topic(dp, "rt/" + name, t, qos=qos(l)), qos=qos(l, depth=10000)) for name, (t, l) in specs.items()}
     counts = {name: 0 for name in specs}
     outcomes, layout, beliefs_ok = [], None, True
+    layout_markers = 0
     # /rosout: best effort so that it matches whatever reliability the writer offers.
     rosout_qos = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(1000), Policy.DataRepresentation(use_cdrv0_representation=True))
     rosout = DataReader(dp, Topic(dp, "rt/rosout", Log, qos=rosout_qos), qos=rosout_qos)
@@ -169,6 +287,8 @@ def observe(dp, args):
                 counts[name] += 1
                 if name == "maze/layout":
                     layout = {"experiment": sample.experiment, "rows": list(sample.rows), "red": sample.red_goal, "blue": sample.blue_goal}
+                elif name == "maze/markers":
+                    layout_markers = len(sample.markers)
                 elif name == "world/outcome":
                     outcomes.append({"run": sample.run, "trial": sample.trial, "outcome": sample.outcome, "steps": sample.steps})
                 elif name.endswith("diagnostics"):
@@ -177,7 +297,7 @@ def observe(dp, args):
             if isinstance(record, Log):
                 logs.append({"name": record.name, "level": record.level, "msg": record.msg})
         time.sleep(0.002)
-    print(json.dumps({"counts": counts, "outcomes": outcomes, "layout": layout, "beliefs_ok": bool(beliefs_ok), "rosout": logs}))
+    print(json.dumps({"counts": counts, "outcomes": outcomes, "layout": layout, "beliefs_ok": bool(beliefs_ok), "rosout": logs, "markers": layout_markers}))
 
 
 def seat(dp, args):
