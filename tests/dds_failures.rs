@@ -25,7 +25,9 @@ fn node(bin: &str, domain: u16, params: &[String]) -> Child {
     assert!(interactive_inference::nodes::only_loopback(), "refusing to open a DDS participant outside launch_scripts/isolated");
     Command::new(bin)
         .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("RUST_LOG", "error,rustdds=off,ros2_client=off")
+        .env("RUST_LOG", "info,rustdds=off,ros2_client=off")
+        // Only the world's log is read (to know when it starts); nobody drains the others.
+        .stderr(if bin.ends_with("world_node") { Stdio::piped() } else { Stdio::null() })
         .arg("--ros-args")
         .arg("--params-file")
         .arg(root().join("config/sim2_leader_red.yaml"))
@@ -33,6 +35,21 @@ fn node(bin: &str, domain: u16, params: &[String]) -> Child {
         .stdout(Stdio::piped())
         .spawn()
         .expect("node starts")
+}
+
+/// Blocks until the world has matched both agents and started playing (its log says so).
+fn wait_until_started(world: &mut Child) {
+    use std::io::{BufRead, BufReader};
+    let stderr = world.stderr.take().expect("piped stderr");
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            if line.contains("both agents matched") {
+                let _ = tx.send(());
+            }
+        }
+    });
+    rx.recv_timeout(Duration::from_secs(60)).expect("the world did not start within 60 s");
 }
 
 fn wait(child: &mut Child, limit: Duration) -> std::process::ExitStatus {
@@ -62,7 +79,8 @@ fn a_killed_agent_becomes_recorded_failures_and_is_seated_again_when_it_returns(
             &with(&["step_period:=0.03", "step_timeout:=0.4", &format!("out:={}", out.display())]),
         ),
     ]);
-    std::thread::sleep(Duration::from_millis(1300));
+    wait_until_started(&mut nodes.0[2]);
+    std::thread::sleep(Duration::from_millis(800));
     nodes.0[1].kill().expect("kill grey");
     let _ = nodes.0[1].wait();
     std::thread::sleep(Duration::from_millis(1600));
@@ -97,7 +115,8 @@ fn a_late_joiner_gets_the_latched_layout_and_the_rest_of_the_run() {
         node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=grey"])),
         node(env!("CARGO_BIN_EXE_world_node"), domain, &with(&["step_period:=0.02"])),
     ]);
-    std::thread::sleep(Duration::from_millis(1500));
+    wait_until_started(&mut nodes.0[2]);
+    std::thread::sleep(Duration::from_millis(800));
     let mut late = Command::new(&python)
         .env("PEER_DOMAIN", domain.to_string())
         .arg(root().join("tests/peers/cyclone_peer.py"))

@@ -156,8 +156,9 @@ fn garbage_on_the_action_topic_is_rejected_and_the_run_is_unchanged() {
     start_isolated_check();
     let domain = 73;
     let out = std::env::temp_dir().join(format!("ii-peers-garbage-{}", std::process::id()));
-    let mut all = Killer(vec![peer(domain, &["garbage", "--seat", "white", "--timeout", "4"])]);
-    std::thread::sleep(Duration::from_millis(300));
+    // The flood must overlap the run: the peer starts first and the world is paced (~2 s).
+    let mut all = Killer(vec![peer(domain, &["garbage", "--seat", "white", "--timeout", "8"])]);
+    std::thread::sleep(Duration::from_millis(1000));
     let common = [p("runs:=2"), p("trials:=6")];
     for seat in ["white", "grey"] {
         let mut params = common.to_vec();
@@ -167,6 +168,7 @@ fn garbage_on_the_action_topic_is_rejected_and_the_run_is_unchanged() {
     let mut world = common.to_vec();
     world.push(format!("out:={}", out.display()));
     world.push(p("step_timeout:=5.0"));
+    world.push(p("step_period:=0.02"));
     all.0.push(rust_node(env!("CARGO_BIN_EXE_world_node"), domain, &world));
     for c in all.0.iter_mut().skip(1) {
         finish(c, Duration::from_secs(60));
