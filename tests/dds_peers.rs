@@ -115,6 +115,9 @@ fn an_observer_decodes_every_topic() {
     assert_eq!(c["agents/white/pose"], steps, "{v}");
     assert_eq!(c["agents/grey/pose"], steps, "{v}");
     assert_eq!(c["maze/markers"], 1, "{v}");
+    assert_eq!(c["world/parameters"], 1, "{v}");
+    assert_eq!(v["parameters"]["seed"], 100, "the run's parameters are published: {v}");
+    assert_eq!(v["parameters"]["config"]["experiment"], "sim2_leader_red");
     assert_eq!(v["markers"], 24, "walls, two buttons and 21 cell labels: {v}");
     assert_eq!(v["layout"]["red"], 10);
     assert_eq!(v["beliefs_ok"], true);

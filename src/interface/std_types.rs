@@ -168,6 +168,18 @@ pub struct MarkerArray {
     pub markers: Vec<Marker>,
 }
 
+/// `std_msgs/String`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct StdString {
+    /// Text.
+    pub data: String,
+}
+
+impl TypeName for StdString {
+    const PACKAGE: &'static str = "std_msgs";
+    const NAME: &'static str = "String";
+}
+
 impl TypeName for PoseStamped {
     const PACKAGE: &'static str = "geometry_msgs";
     const NAME: &'static str = "PoseStamped";

@@ -32,6 +32,8 @@ pub mod topics {
     }
     /// Maze markers for standard viewers (latched `visualization_msgs/MarkerArray`).
     pub const MARKERS: &str = "maze/markers";
+    /// The run's parameters as JSON (latched `std_msgs/String`).
+    pub const PARAMETERS: &str = "world/parameters";
 }
 
 /// rclpy's default QoS: reliable, volatile, keep-last 10.

@@ -9,7 +9,7 @@ use crate::dyad::world::World;
 use crate::dyad::{DrawSource, Experiment};
 use crate::error::{NodeError, SimError};
 use crate::interface::msgs::Expectation;
-use crate::interface::std_types::{cell_pose, maze_markers, Header, MarkerArray, PoseStamped, MAZE_FRAME};
+use crate::interface::std_types::{cell_pose, maze_markers, Header, MarkerArray, PoseStamped, StdString, MAZE_FRAME};
 use crate::interface::{AgentAction, AgentDiagnostics, MazeLayout, TrialOutcome, WorldState};
 use crate::maze::policies::{plan_class, planning_library};
 use crate::maze::{Cell, Move, PlanClass, Seat};
@@ -107,6 +107,9 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let markers_pub = node
         .create_publisher::<MarkerArray>(&topic::<MarkerArray>(&node, args, topics::MARKERS, &latched_qos())?, None)
         .map_err(|e| io(&e))?;
+    let params_pub = node
+        .create_publisher::<StdString>(&topic::<StdString>(&node, args, topics::PARAMETERS, &latched_qos())?, None)
+        .map_err(|e| io(&e))?;
     let pose_pubs = Seat::BOTH
         .iter()
         .map(|s| {
@@ -143,6 +146,16 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         };
         layout_pub.publish(layout).map_err(|e| io(&format!("{e:?}")))?;
         markers_pub.publish(maze_markers(&exp.maze, now_stamp())).map_err(|e| io(&format!("{e:?}")))?;
+        let parameters = serde_json::json!({
+            "config_file": cfg.file.display().to_string(),
+            "config": cfg.raw,
+            "experiment": exp,
+            "seed": cfg.raw.seed,
+            "runs": cfg.raw.runs,
+            "crate_version": env!("CARGO_PKG_VERSION"),
+            "rng": crate::output::manifest::RNG_DESCRIPTION,
+        });
+        params_pub.publish(StdString { data: parameters.to_string() }).map_err(|e| io(&format!("{e:?}")))?;
         // Wait on discovery, not on sleeps: both agents read state and outcome, and write actions.
         let deadline = Instant::now() + discovery_timeout;
         let readers = 2 + observers;

@@ -97,6 +97,12 @@ class AgentDiagnostics(IdlStruct, typename=PKG + "AgentDiagnostics_"):
 
 @dataclass
 @annotate.final
+class StdString(IdlStruct, typename="std_msgs::msg::dds_::String_"):
+    data: str
+
+
+@dataclass
+@annotate.final
 class Header(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
     stamp: Time
     frame_id: str
@@ -262,6 +268,7 @@ def observe(dp, args):
         "agents/white/diagnostics": (AgentDiagnostics, False),
         "agents/grey/diagnostics": (AgentDiagnostics, False),
         "maze/markers": (MarkerArray, True),
+        "world/parameters": (StdString, True),
         "agents/white/pose": (PoseStamped, False),
         "agents/grey/pose": (PoseStamped, False),
     }
@@ -271,6 +278,7 @@ def observe(dp, args):
     counts = {name: 0 for name in specs}
     outcomes, layout, beliefs_ok = [], None, True
     layout_markers = 0
+    parameters = None
     # /rosout: best effort so that it matches whatever reliability the writer offers.
     rosout_qos = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(1000), Policy.DataRepresentation(use_cdrv0_representation=True))
     rosout = DataReader(dp, Topic(dp, "rt/rosout", Log, qos=rosout_qos), qos=rosout_qos)
@@ -287,6 +295,8 @@ def observe(dp, args):
                 counts[name] += 1
                 if name == "maze/layout":
                     layout = {"experiment": sample.experiment, "rows": list(sample.rows), "red": sample.red_goal, "blue": sample.blue_goal}
+                elif name == "world/parameters":
+                    parameters = json.loads(sample.data)
                 elif name == "maze/markers":
                     layout_markers = len(sample.markers)
                 elif name == "world/outcome":
@@ -297,7 +307,7 @@ def observe(dp, args):
             if isinstance(record, Log):
                 logs.append({"name": record.name, "level": record.level, "msg": record.msg})
         time.sleep(0.002)
-    print(json.dumps({"counts": counts, "outcomes": outcomes, "layout": layout, "beliefs_ok": bool(beliefs_ok), "rosout": logs, "markers": layout_markers}))
+    print(json.dumps({"counts": counts, "outcomes": outcomes, "layout": layout, "beliefs_ok": bool(beliefs_ok), "rosout": logs, "markers": layout_markers, "parameters": parameters}))
 
 
 def seat(dp, args):
