@@ -2,39 +2,16 @@
 //! goes on; when it comes back it is seated again; a late joiner still gets the latched layout.
 //! Inside the loopback-only namespace only.
 
-use std::path::PathBuf;
+mod common;
+
+use common::dds::{assert_isolated, python, root, wait_for as wait, Killer};
 use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
-
-struct Killer(Vec<Child>);
-
-impl Drop for Killer {
-    fn drop(&mut self) {
-        for c in &mut self.0 {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use std::time::Duration;
 
 fn node(bin: &str, domain: u16, params: &[String]) -> Child {
-    assert!(interactive_inference::nodes::only_loopback(), "refusing to open a DDS participant outside launch_scripts/isolated");
-    Command::new(bin)
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("RUST_LOG", "info,rustdds=off,ros2_client=off")
-        // Only the world's log is read (to know when it starts); nobody drains the others.
-        .stderr(if bin.ends_with("world_node") { Stdio::piped() } else { Stdio::null() })
-        .arg("--ros-args")
-        .arg("--params-file")
-        .arg(root().join("config/sim2_leader_red.yaml"))
-        .args(params.iter().flat_map(|p| ["-p".to_string(), p.clone()]))
-        .stdout(Stdio::piped())
-        .spawn()
-        .expect("node starts")
+    // Only the world's log is read (to know when it starts); nobody drains the others.
+    let is_world = bin.ends_with("world_node");
+    common::dds::node(bin, domain, &root().join("config/sim2_leader_red.yaml"), params, "info,rustdds=off,ros2_client=off", is_world)
 }
 
 /// Blocks until the world has matched both agents and started playing (its log says so).
@@ -52,20 +29,9 @@ fn wait_until_started(world: &mut Child) {
     rx.recv_timeout(Duration::from_secs(60)).expect("the world did not start within 60 s");
 }
 
-fn wait(child: &mut Child, limit: Duration) -> std::process::ExitStatus {
-    let deadline = Instant::now() + limit;
-    loop {
-        if let Some(s) = child.try_wait().expect("wait") {
-            return s;
-        }
-        assert!(Instant::now() < deadline, "a node did not finish in {limit:?}");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
 #[test]
 fn a_killed_agent_becomes_recorded_failures_and_is_seated_again_when_it_returns() {
-    assert!(interactive_inference::nodes::only_loopback(), "run under launch_scripts/isolated");
+    assert_isolated();
     let domain = 81;
     let out = std::env::temp_dir().join(format!("ii-fail-kill-{}", std::process::id()));
     let common = vec!["runs:=1".to_string(), "trials:=14".to_string()];
@@ -104,10 +70,9 @@ fn a_killed_agent_becomes_recorded_failures_and_is_seated_again_when_it_returns(
 
 #[test]
 fn a_late_joiner_gets_the_latched_layout_and_the_rest_of_the_run() {
-    assert!(interactive_inference::nodes::only_loopback(), "run under launch_scripts/isolated");
+    assert_isolated();
     let domain = 82;
-    let python = root().join(".venv/bin/python");
-    assert!(python.exists(), "run launch_scripts/setup.sh first");
+    let python = python();
     let common = vec!["runs:=1".to_string(), "trials:=20".to_string()];
     let with = |extra: &[&str]| common.iter().cloned().chain(extra.iter().map(|s| s.to_string())).collect::<Vec<_>>();
     let mut nodes = Killer(vec![

@@ -3,84 +3,27 @@
 //! path while the grey active-inference agent follows; a hostile peer floods the action topic
 //! with garbage that the world rejects. Inside the loopback-only namespace only.
 
-use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
+mod common;
 
-struct Killer(Vec<Child>);
-
-impl Drop for Killer {
-    fn drop(&mut self) {
-        for c in &mut self.0 {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn python() -> PathBuf {
-    let p = std::env::var_os("II_PYTHON").map(PathBuf::from).unwrap_or_else(|| root().join(".venv/bin/python"));
-    assert!(p.exists(), "{} is missing: run launch_scripts/setup.sh", p.display());
-    p
-}
-
-fn start_isolated_check() {
-    assert!(
-        interactive_inference::nodes::only_loopback(),
-        "refusing to open a DDS participant: interfaces other than lo are visible; run the tests under launch_scripts/isolated"
-    );
-}
+use common::dds::{assert_isolated as start_isolated_check, finish, offline_trials, p, peer, root, Killer};
+use std::process::Child;
+use std::time::Duration;
 
 fn rust_node(bin: &str, domain: u16, params: &[String]) -> Child {
     rust_node_logging(bin, domain, params, "warn,rustdds=error,ros2_client=off")
 }
 
 fn rust_node_logging(bin: &str, domain: u16, params: &[String], filter: &str) -> Child {
-    Command::new(bin)
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("RUST_LOG", filter)
-        .arg("--ros-args")
-        .arg("--params-file")
-        .arg(root().join("config/sim2_leader_red.yaml"))
-        .args(params.iter().flat_map(|p| ["-p".to_string(), p.clone()]))
-        .stdout(Stdio::null())
-        .spawn()
-        .expect("node starts")
+    common::dds::node(bin, domain, &root().join("config/sim2_leader_red.yaml"), params, filter, false)
 }
 
-fn peer(domain: u16, args: &[&str]) -> Child {
-    Command::new(python())
-        .env("PEER_DOMAIN", domain.to_string())
-        .arg(root().join("tests/peers/cyclone_peer.py"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .spawn()
-        .expect("python peer starts")
-}
-
-fn finish(child: &mut Child, limit: Duration) -> String {
-    let deadline = Instant::now() + limit;
-    loop {
-        if let Some(status) = child.try_wait().expect("wait") {
-            assert!(status.success(), "a participant exited with {status}");
-            let mut out = String::new();
-            use std::io::Read;
-            if let Some(mut o) = child.stdout.take() {
-                let _ = o.read_to_string(&mut out);
-            }
-            return out;
-        }
-        assert!(Instant::now() < deadline, "a participant did not finish in {limit:?}");
-        std::thread::sleep(Duration::from_millis(20));
+/// Both active-inference agents with the shared parameters `common`.
+fn spawn_agents(all: &mut Killer, domain: u16, common: &[String]) {
+    for seat in ["white", "grey"] {
+        let mut params = common.to_vec();
+        params.push(format!("seat:={seat}"));
+        all.0.push(rust_node(env!("CARGO_BIN_EXE_agent_node"), domain, &params));
     }
-}
-
-fn p(s: &str) -> String {
-    s.to_string()
 }
 
 #[test]
@@ -90,11 +33,7 @@ fn an_observer_decodes_every_topic() {
     let out = std::env::temp_dir().join(format!("ii-peers-obs-{}", std::process::id()));
     let mut all = Killer(vec![peer(domain, &["observe", "--trials", "6", "--timeout", "60"])]);
     let common = [p("runs:=1"), p("trials:=6"), p("observers:=1")];
-    for seat in ["white", "grey"] {
-        let mut params = common.to_vec();
-        params.push(format!("seat:={seat}"));
-        all.0.push(rust_node(env!("CARGO_BIN_EXE_agent_node"), domain, &params));
-    }
+    spawn_agents(&mut all, domain, &common);
     let mut world = common.to_vec();
     world.push(format!("out:={}", out.display()));
     all.0.push(rust_node_logging(env!("CARGO_BIN_EXE_world_node"), domain, &world, "info,rustdds=error,ros2_client=off"));
@@ -163,11 +102,7 @@ fn garbage_on_the_action_topic_is_rejected_and_the_run_is_unchanged() {
     let mut all = Killer(vec![peer(domain, &["garbage", "--seat", "white", "--timeout", "8"])]);
     std::thread::sleep(Duration::from_millis(1000));
     let common = [p("runs:=2"), p("trials:=6")];
-    for seat in ["white", "grey"] {
-        let mut params = common.to_vec();
-        params.push(format!("seat:={seat}"));
-        all.0.push(rust_node(env!("CARGO_BIN_EXE_agent_node"), domain, &params));
-    }
+    spawn_agents(&mut all, domain, &common);
     let mut world = common.to_vec();
     world.push(format!("out:={}", out.display()));
     world.push(p("step_timeout:=5.0"));
@@ -180,19 +115,10 @@ fn garbage_on_the_action_topic_is_rejected_and_the_run_is_unchanged() {
     let timing = std::fs::read_to_string(out.join("timing.txt")).unwrap();
     let rejected: u64 = timing.lines().find_map(|l| l.strip_prefix("rejected_actions ")?.parse().ok()).unwrap();
     assert!(rejected > 0, "no garbage reached the world: {timing}");
-    let offline = out.join("offline");
-    let status = Command::new(env!("CARGO_BIN_EXE_interactive_inference"))
-        .env("RUST_LOG", "warn")
-        .args(["simulate", "--runs", "2", "--trials", "6", "--config"])
-        .arg(root().join("config/sim2_leader_red.yaml"))
-        .arg("--out")
-        .arg(&offline)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    let offline = offline_trials(&root().join("config/sim2_leader_red.yaml"), "2", "6", &out.join("offline"));
     assert_eq!(
         std::fs::read_to_string(out.join("trials.csv")).unwrap(),
-        std::fs::read_to_string(offline.join("trials.csv")).unwrap(),
+        offline,
         "garbage changed the run"
     );
     eprintln!("rejected {rejected} garbage actions");

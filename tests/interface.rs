@@ -101,21 +101,7 @@ fn cdr_bytes_equal_those_rosbags_serialises_from_the_msg_text() {
         {"type": AgentDiagnostics::type_name(), "value": d},
         {"type": TrialOutcome::type_name(), "value": e},
     ]);
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let python = std::env::var_os("II_PYTHON").map(PathBuf::from).unwrap_or_else(|| root.join(".venv/bin/python"));
-    assert!(python.exists(), "{} is missing: run launch_scripts/setup.sh (it creates .venv with the pinned rosbags)", python.display());
-    let mut child = std::process::Command::new(&python)
-        .arg(root.join("tests/peers/rosbags_cdr.py"))
-        .arg(root.join("msg"))
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .expect("python starts");
-    use std::io::Write;
-    child.stdin.take().unwrap().write_all(items.to_string().as_bytes()).unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(out.status.success(), "rosbags failed");
-    let theirs: Vec<String> = String::from_utf8(out.stdout).unwrap().lines().map(str::to_string).collect();
+    let theirs = rosbags_hex(&items);
     assert_eq!(theirs.len(), 5);
     for (i, (o, t)) in ours.iter().zip(&theirs).enumerate() {
         let hex: String = o.iter().map(|b| format!("{b:02x}")).collect();

@@ -27,3 +27,4 @@ pub fn close(a: f64, b: f64, rel: f64, abs: f64) -> bool {
     let d = (a - b).abs();
     d <= abs || d <= rel * a.abs().max(b.abs())
 }
+pub mod dds;

@@ -1,0 +1,109 @@
+//! Helpers of the DDS tests: the isolation check, node processes that die with the test, the
+//! Python peers, offline reference runs.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+/// Every DDS test calls this before it starts anything that opens a participant.
+pub fn assert_isolated() {
+    assert!(
+        interactive_inference::nodes::only_loopback(),
+        "refusing to open a DDS participant: interfaces other than lo are visible; run the tests under launch_scripts/isolated"
+    );
+}
+
+/// Child processes killed when the test ends, however it ends.
+pub struct Killer(pub Vec<Child>);
+
+impl Drop for Killer {
+    fn drop(&mut self) {
+        for c in &mut self.0 {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+/// The repository root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The venv's Python (`II_PYTHON` overrides).
+pub fn python() -> PathBuf {
+    let p = std::env::var_os("II_PYTHON").map(PathBuf::from).unwrap_or_else(|| root().join(".venv/bin/python"));
+    assert!(p.exists(), "{} is missing: run launch_scripts/setup.sh", p.display());
+    p
+}
+
+/// `bin --ros-args --params-file config -p …` on `domain`; stderr piped only when asked.
+pub fn node(bin: &str, domain: u16, config: &Path, params: &[String], log: &str, pipe_stderr: bool) -> Child {
+    assert_isolated();
+    Command::new(bin)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .env("RUST_LOG", log)
+        .arg("--ros-args")
+        .arg("--params-file")
+        .arg(config)
+        .args(params.iter().flat_map(|p| ["-p".to_string(), p.clone()]))
+        .stdout(Stdio::null())
+        .stderr(if pipe_stderr { Stdio::piped() } else { Stdio::inherit() })
+        .spawn()
+        .expect("node starts")
+}
+
+/// A Python stand-in peer (`tests/peers/cyclone_peer.py ARGS`) on `domain`, stdout piped.
+pub fn peer(domain: u16, args: &[&str]) -> Child {
+    assert_isolated();
+    Command::new(python())
+        .env("PEER_DOMAIN", domain.to_string())
+        .arg(root().join("tests/peers/cyclone_peer.py"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("python peer starts")
+}
+
+/// Waits for `child` at most `limit`.
+pub fn wait_for(child: &mut Child, limit: Duration) -> ExitStatus {
+    let deadline = Instant::now() + limit;
+    loop {
+        if let Some(s) = child.try_wait().expect("wait") {
+            return s;
+        }
+        assert!(Instant::now() < deadline, "a participant did not finish in {limit:?}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Waits for a successful exit and returns what it printed.
+pub fn finish(child: &mut Child, limit: Duration) -> String {
+    let status = wait_for(child, limit);
+    assert!(status.success(), "a participant exited with {status}");
+    let mut out = String::new();
+    use std::io::Read;
+    if let Some(mut o) = child.stdout.take() {
+        let _ = o.read_to_string(&mut out);
+    }
+    out
+}
+
+/// `trials.csv` of an offline `simulate` of `config` with `runs` × `trials`.
+pub fn offline_trials(config: &Path, runs: &str, trials: &str, out: &Path) -> String {
+    let status = Command::new(env!("CARGO_BIN_EXE_interactive_inference"))
+        .env("RUST_LOG", "warn")
+        .args(["simulate", "--runs", runs, "--trials", trials, "--config"])
+        .arg(config)
+        .arg("--out")
+        .arg(out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    std::fs::read_to_string(out.join("trials.csv")).unwrap()
+}
+
+/// Strings for `-p` lists.
+pub fn p(s: &str) -> String {
+    s.to_string()
+}
