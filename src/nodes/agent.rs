@@ -287,8 +287,16 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                         }
                     }
                     Event::Outcome(o) => {
+                        let n_cells = exp.maze.grid.n_cells();
+                        let valid = o.final_cells.len() == 2
+                            && o.final_cells.iter().all(|&c| c >= 1 && usize::from(c) <= n_cells)
+                            && ["red", "blue", "fail"].contains(&o.outcome.as_str());
+                        if !valid {
+                            log::warn!("rejected malformed outcome of trial {}", o.trial);
+                            continue;
+                        }
                         if (o.steps as usize) < horizon && o.reason.is_empty() && acted {
-                            let cell = usize::from(o.final_cells.get(seat.index()).copied().unwrap_or(1)).max(1) - 1;
+                            let cell = usize::from(o.final_cells[seat.index()]) - 1;
                             rt.observe(t, cell, cell, &mut draws)?;
                         }
                         break o;
