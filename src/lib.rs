@@ -14,7 +14,8 @@
 //! | dyad protocol and runs | [`dyad`], [`batch`] | none (threads only) |
 //! | analyses | [`metrics`], [`summary`], [`analysis`] | none |
 //! | edges | [`config`], [`output`], [`trace`], [`plot`], the CLI binary | files |
-//! | ROS 2 interface (messages, CDR, validation; no DDS) | [`interface`] | none |
+//! | ROS 2 interface (messages, CDR, validation; no DDS) | [`interface`], [`ros_args`] | none |
+//! | ROS 2 nodes over DDS (ros2-client, smol) | [`nodes`], `src/bin/` | DDS |
 //!
 //! ## Where the paper's equations live
 //!
@@ -33,6 +34,7 @@
 //! | trials, rebuilds, goal sampling | §9 | [`dyad::run`] |
 //! | volatility factor (0.7 cap) | §10 | [`dyad::belief_update`] |
 //! | figures' metrics (success, strategy, KL, beliefs) | §12 | [`metrics`], [`summary`] |
+//! | one agent's side / the world of the lock-step (distributed) | §8 | [`dyad::agent_runtime`], [`dyad::agent_session`], [`dyad::world`] |
 //!
 //! ## Example: the Sim 2 leader's first decision (Fig. S5)
 //!
