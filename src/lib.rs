@@ -67,6 +67,7 @@
 //! ([`trace::replay()`]).
 
 pub mod analysis;
+pub mod bag;
 pub mod batch;
 pub mod config;
 pub mod dyad;

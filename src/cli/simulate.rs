@@ -34,6 +34,10 @@ pub struct Args {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
+    /// Also write the run as a rosbag2 bag (MCAP + metadata.yaml) into this directory, with
+    /// the messages the ROS 2 nodes would carry, on a simulated clock.
+    #[arg(long)]
+    bag: Option<PathBuf>,
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
@@ -76,7 +80,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         |run, records| {
             let rows: String = records.iter().map(|r| trials_csv::row_line(&trial_metrics(exp, run, r, &classes))).collect();
             let steps = a.steps.then(|| steps_jsonl::lines(run, records, [&tables[0], &tables[1]]));
-            (rows, steps)
+            let kept = a.bag.is_some().then(|| records.to_vec());
+            (rows, steps, kept)
         },
         || bar.inc(1),
     )?;
@@ -84,11 +89,29 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let elapsed = start.elapsed();
     let mut csv = trials_csv::header_line();
     let mut steps = String::new();
-    for (rows, st) in results {
+    let mut kept = Vec::new();
+    for (run, (rows, st, records)) in results.into_iter().enumerate() {
         csv.push_str(&rows);
         if let Some(st) = st {
             steps.push_str(&st?);
         }
+        if let Some(r) = records {
+            kept.push((run + 1, r));
+        }
+    }
+    if let Some(dir) = &a.bag {
+        let mut custom = std::collections::BTreeMap::new();
+        custom.insert("experiment".to_string(), exp.name.clone());
+        custom.insert("seed".to_string(), seed.to_string());
+        custom.insert("runs".to_string(), runs.to_string());
+        custom.insert("crate_version".to_string(), env!("CARGO_PKG_VERSION").to_string());
+        custom.insert("config".to_string(), serde_yaml::to_string(&cfg.raw).context("config to YAML")?);
+        custom.insert("rng".to_string(), manifest::RNG_DESCRIPTION.to_string());
+        let mut bag = interactive_inference::bag::BagWriter::create(dir, custom)?;
+        let ids: Vec<Vec<u16>> = tables.iter().map(|t| (0..t.len()).map(|k| t.id(k)).collect()).collect();
+        interactive_inference::bag::offline::write_runs(&mut bag, exp, &cfg.raw.maze.rows, &kept, [&ids[0], &ids[1]])?;
+        bag.finish()?;
+        log::info!("bag written to {}", dir.display());
     }
     let write = |name: &str, text: &str| {
         let path = a.out.join(name);

@@ -5,6 +5,7 @@
 //! No DDS here: the nodes wire these types to topics.
 
 pub mod cdr;
+pub mod from_core;
 pub mod msg_def;
 pub mod msgs;
 pub mod std_types;

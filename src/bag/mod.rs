@@ -1,0 +1,243 @@
+//! rosbag2 bags (issue 4): a directory with one MCAP file (`ros2` profile, `ros2msg` schemas
+//! with their dependencies, `cdr` messages) and a `metadata.yaml` version 8 with every field
+//! rosbag2 requires (`shared/ROS2_INTEROP.md` §5).
+
+pub mod offline;
+
+use crate::interface::std_types::TypeName;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// A bag could not be written.
+#[derive(Debug, Error)]
+pub enum BagError {
+    /// File system.
+    #[error("{path}: {message}")]
+    Io {
+        /// File or directory.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
+    /// MCAP or CDR encoding.
+    #[error("bag encoding: {0}")]
+    Encode(String),
+}
+
+/// A message type with its `.msg` text (the MCAP `ros2msg` schema).
+pub trait BagMessage: TypeName + Serialize {
+    /// Full schema: the `.msg` text, then every dependency after a separator line.
+    fn schema() -> String;
+}
+
+const SEPARATOR: &str = "================================================================================";
+const TIME_MSG: &str = "int32 sec\nuint32 nanosec\n";
+
+fn with_time_dependency(text: &str) -> String {
+    format!("{}\n{SEPARATOR}\nMSG: builtin_interfaces/Time\n{TIME_MSG}", text.trim_end())
+}
+
+macro_rules! bag_message {
+    ($($t:ty),*) => {
+        $(impl BagMessage for $t {
+            fn schema() -> String {
+                with_time_dependency(<$t as crate::interface::RosMessage>::MSG_TEXT)
+            }
+        })*
+    };
+}
+bag_message!(
+    crate::interface::MazeLayout,
+    crate::interface::WorldState,
+    crate::interface::AgentAction,
+    crate::interface::AgentDiagnostics,
+    crate::interface::TrialOutcome
+);
+
+struct Channel {
+    id: u16,
+    type_name: String,
+    count: u64,
+}
+
+/// Writes a bag directory as messages come.
+pub struct BagWriter {
+    dir: PathBuf,
+    file: String,
+    writer: mcap::Writer<BufWriter<File>>,
+    schemas: BTreeMap<String, u16>,
+    channels: BTreeMap<String, Channel>,
+    sequence: u32,
+    first: Option<u64>,
+    last: u64,
+    custom_data: BTreeMap<String, String>,
+}
+
+impl BagWriter {
+    /// Creates `dir` (which must not hold a bag yet) with `bag_0.mcap`.
+    pub fn create(dir: &Path, custom_data: BTreeMap<String, String>) -> Result<Self, BagError> {
+        let io = |path: &Path, e: &dyn std::fmt::Display| BagError::Io { path: path.to_path_buf(), message: e.to_string() };
+        if dir.join("metadata.yaml").exists() {
+            return Err(io(dir, &"already holds a bag (metadata.yaml exists)"));
+        }
+        std::fs::create_dir_all(dir).map_err(|e| io(dir, &e))?;
+        let file = "bag_0.mcap".to_string();
+        let path = dir.join(&file);
+        let f = File::create(&path).map_err(|e| io(&path, &e))?;
+        let writer = mcap::WriteOptions::new()
+            .profile("ros2")
+            .library(concat!("interactive_inference ", env!("CARGO_PKG_VERSION")))
+            .compression(None)
+            .create(BufWriter::new(f))
+            .map_err(|e| BagError::Encode(e.to_string()))?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            file,
+            writer,
+            schemas: BTreeMap::new(),
+            channels: BTreeMap::new(),
+            sequence: 0,
+            first: None,
+            last: 0,
+            custom_data,
+        })
+    }
+
+    /// Appends `msg` on `topic` at `t_ns` (log and publish time).
+    pub fn write<T: BagMessage>(&mut self, topic: &str, t_ns: u64, msg: &T) -> Result<(), BagError> {
+        let data = crate::interface::encode(msg).map_err(|e| BagError::Encode(e.to_string()))?;
+        let type_name = format!("{}/msg/{}", T::PACKAGE, T::NAME);
+        if !self.channels.contains_key(topic) {
+            let schema_id = match self.schemas.get(&type_name) {
+                Some(&id) => id,
+                None => {
+                    let id = self
+                        .writer
+                        .add_schema(&type_name, "ros2msg", T::schema().as_bytes())
+                        .map_err(|e| BagError::Encode(e.to_string()))?;
+                    self.schemas.insert(type_name.clone(), id);
+                    id
+                }
+            };
+            let id = self
+                .writer
+                .add_channel(schema_id, topic, "cdr", &BTreeMap::new())
+                .map_err(|e| BagError::Encode(e.to_string()))?;
+            self.channels.insert(topic.to_string(), Channel { id, type_name: type_name.clone(), count: 0 });
+        }
+        let Some(channel) = self.channels.get_mut(topic) else {
+            return Err(BagError::Encode(format!("channel {topic} missing")));
+        };
+        channel.count += 1;
+        self.sequence += 1;
+        let header = mcap::records::MessageHeader { channel_id: channel.id, sequence: self.sequence, log_time: t_ns, publish_time: t_ns };
+        self.writer.write_to_known_channel(&header, &data).map_err(|e| BagError::Encode(e.to_string()))?;
+        self.first.get_or_insert(t_ns);
+        self.last = self.last.max(t_ns);
+        Ok(())
+    }
+
+    /// Finishes the MCAP summary and writes `metadata.yaml`.
+    pub fn finish(mut self) -> Result<PathBuf, BagError> {
+        self.writer.finish().map_err(|e| BagError::Encode(e.to_string()))?;
+        let start = self.first.unwrap_or(0);
+        let duration = self.last.saturating_sub(start);
+        let count: u64 = self.channels.values().map(|c| c.count).sum();
+        let meta = Metadata {
+            rosbag2_bagfile_information: Info {
+                version: 8,
+                storage_identifier: "mcap".into(),
+                duration: Nanoseconds { nanoseconds: duration },
+                starting_time: SinceEpoch { nanoseconds_since_epoch: start },
+                message_count: count,
+                topics_with_message_count: self
+                    .channels
+                    .iter()
+                    .map(|(name, c)| TopicCount {
+                        topic_metadata: TopicMetadata {
+                            name: name.clone(),
+                            r#type: c.type_name.clone(),
+                            serialization_format: "cdr".into(),
+                            offered_qos_profiles: String::new(),
+                            type_description_hash: String::new(),
+                        },
+                        message_count: c.count,
+                    })
+                    .collect(),
+                compression_format: String::new(),
+                compression_mode: String::new(),
+                relative_file_paths: vec![self.file.clone()],
+                files: vec![FileInfo {
+                    path: self.file.clone(),
+                    starting_time: SinceEpoch { nanoseconds_since_epoch: start },
+                    duration: Nanoseconds { nanoseconds: duration },
+                    message_count: count,
+                }],
+                custom_data: self.custom_data.clone(),
+                ros_distro: "jazzy".into(),
+            },
+        };
+        let text = serde_yaml::to_string(&meta).map_err(|e| BagError::Encode(e.to_string()))?;
+        let path = self.dir.join("metadata.yaml");
+        std::fs::write(&path, text).map_err(|e| BagError::Io { path: path.clone(), message: e.to_string() })?;
+        Ok(self.dir)
+    }
+}
+
+#[derive(Serialize)]
+struct Metadata {
+    rosbag2_bagfile_information: Info,
+}
+
+#[derive(Serialize)]
+struct Info {
+    version: u32,
+    storage_identifier: String,
+    duration: Nanoseconds,
+    starting_time: SinceEpoch,
+    message_count: u64,
+    topics_with_message_count: Vec<TopicCount>,
+    compression_format: String,
+    compression_mode: String,
+    relative_file_paths: Vec<String>,
+    files: Vec<FileInfo>,
+    custom_data: BTreeMap<String, String>,
+    ros_distro: String,
+}
+
+#[derive(Serialize)]
+struct Nanoseconds {
+    nanoseconds: u64,
+}
+
+#[derive(Serialize)]
+struct SinceEpoch {
+    nanoseconds_since_epoch: u64,
+}
+
+#[derive(Serialize)]
+struct TopicCount {
+    topic_metadata: TopicMetadata,
+    message_count: u64,
+}
+
+#[derive(Serialize)]
+struct TopicMetadata {
+    name: String,
+    r#type: String,
+    serialization_format: String,
+    offered_qos_profiles: String,
+    type_description_hash: String,
+}
+
+#[derive(Serialize)]
+struct FileInfo {
+    path: String,
+    starting_time: SinceEpoch,
+    duration: Nanoseconds,
+    message_count: u64,
+}

@@ -1,0 +1,123 @@
+//! `simulate --bag`: a rosbag2 bag (MCAP + metadata.yaml v8) that two independent readers
+//! (rosbags; mcap + mcap-ros2-support with the stored ros2msg schemas) decode to exactly what
+//! the run produced, and whose metadata has every field rosbag2 requires.
+
+mod common;
+
+use common::dds::{python, root};
+use std::process::Command;
+
+fn simulate_with_bag(out: &std::path::Path) {
+    let status = Command::new(env!("CARGO_BIN_EXE_interactive_inference"))
+        .env("RUST_LOG", "warn")
+        .args(["simulate", "--runs", "3", "--trials", "5", "--steps", "--config"])
+        .arg(root().join("config/sim2_leader_red.yaml"))
+        .arg("--out")
+        .arg(out)
+        .arg("--bag")
+        .arg(out.join("bag"))
+        .status()
+        .unwrap();
+    assert!(status.success());
+}
+
+#[test]
+fn both_readers_decode_the_offline_bag_to_what_the_run_produced() {
+    let out = std::env::temp_dir().join(format!("ii-bag-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    simulate_with_bag(&out);
+    let read = Command::new(python()).arg(root().join("tests/peers/read_bag.py")).arg(out.join("bag")).arg(root().join("msg")).output().unwrap();
+    assert!(read.status.success(), "{}", String::from_utf8_lossy(&read.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&read.stdout).expect("reader JSON");
+    assert_eq!(v["rosbags"], v["mcap"], "the two readers disagree");
+    let r = &v["rosbags"];
+    let trials = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = trials.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let steps: u64 = rows.iter().map(|c| c[3].parse::<u64>().unwrap()).sum();
+    let c = &r["counts"];
+    assert_eq!(c["/maze/layout"], 1);
+    assert_eq!(c["/world/state"], steps);
+    assert_eq!(c["/agents/action"], 2 * steps);
+    assert_eq!(c["/agents/white/diagnostics"], steps);
+    assert_eq!(c["/agents/grey/diagnostics"], steps);
+    assert_eq!(c["/world/outcome"], rows.len() as u64);
+    for (o, row) in r["outcomes"].as_array().unwrap().iter().zip(&rows) {
+        assert_eq!(o[0].to_string(), row[0]);
+        assert_eq!(o[1].to_string(), row[1]);
+        assert_eq!(o[2], row[2]);
+        assert_eq!(o[3].to_string(), row[3]);
+    }
+    assert_eq!(r["layout"]["experiment"], "sim2_leader_red");
+    // Every first-step diagnostic equals the run's steps.jsonl record, value for value.
+    let jsonl = std::fs::read_to_string(out.join("steps.jsonl")).unwrap();
+    let firsts: Vec<serde_json::Value> =
+        jsonl.lines().map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap()).filter(|s| s["t"] == 1).collect();
+    let diags = r["first_steps"].as_array().unwrap();
+    assert_eq!(diags.len(), firsts.len());
+    for d in diags {
+        let s = firsts.iter().find(|s| s["agent"] == d[0] && s["run"] == d[1] && s["trial"] == d[2]).expect("matching step");
+        assert_eq!(d[5], s["belief_context"]);
+        assert_eq!(d[6], s["allowed"]);
+        assert_eq!(d[7], s["g"]);
+        assert_eq!(d[8], s["precision"]);
+    }
+}
+
+#[test]
+fn metadata_has_every_field_rosbag2_requires() {
+    let out = std::env::temp_dir().join(format!("ii-bag-meta-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    simulate_with_bag(&out);
+    let bag = out.join("bag");
+    let meta: serde_yaml::Value = serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
+    let info = &meta["rosbag2_bagfile_information"];
+    let get = |path: &[&str]| -> serde_yaml::Value {
+        let mut v = info.clone();
+        for k in path {
+            v = v.get(*k).cloned().unwrap_or_else(|| panic!("metadata.yaml lacks {}", path.join(".")));
+        }
+        v
+    };
+    assert_eq!(get(&["version"]).as_u64(), Some(8));
+    assert_eq!(get(&["storage_identifier"]).as_str(), Some("mcap"));
+    let total = get(&["message_count"]).as_u64().unwrap();
+    get(&["duration", "nanoseconds"]).as_u64().unwrap();
+    get(&["starting_time", "nanoseconds_since_epoch"]).as_u64().unwrap();
+    assert!(get(&["compression_format"]).is_string() && get(&["compression_mode"]).is_string());
+    assert!(get(&["ros_distro"]).is_string());
+    for f in get(&["relative_file_paths"]).as_sequence().unwrap() {
+        assert!(bag.join(f.as_str().unwrap()).exists(), "listed file missing");
+    }
+    let mut sum = 0;
+    for t in get(&["topics_with_message_count"]).as_sequence().unwrap() {
+        let m = &t["topic_metadata"];
+        for k in ["name", "type", "serialization_format", "offered_qos_profiles", "type_description_hash"] {
+            assert!(m.get(k).is_some_and(|v| v.is_string()), "topic_metadata.{k} missing or not a string");
+        }
+        assert_eq!(m["serialization_format"].as_str(), Some("cdr"));
+        sum += t["message_count"].as_u64().unwrap();
+    }
+    assert_eq!(sum, total);
+    for f in get(&["files"]).as_sequence().unwrap() {
+        assert!(f["path"].is_string() && f["message_count"].as_u64() == Some(total));
+        f["starting_time"]["nanoseconds_since_epoch"].as_u64().unwrap();
+        f["duration"]["nanoseconds"].as_u64().unwrap();
+    }
+    let custom = get(&["custom_data"]);
+    assert_eq!(custom["seed"].as_str(), Some("100"));
+    assert!(custom["config"].as_str().unwrap().contains("sim2_leader_red"));
+    assert_eq!(custom["crate_version"].as_str(), Some(env!("CARGO_PKG_VERSION")));
+    // A directory that already holds a bag is refused, not overwritten.
+    let again = Command::new(env!("CARGO_BIN_EXE_interactive_inference"))
+        .env("RUST_LOG", "warn")
+        .args(["simulate", "--runs", "1", "--trials", "1", "--config"])
+        .arg(root().join("config/sim2_leader_red.yaml"))
+        .arg("--out")
+        .arg(out.join("again"))
+        .arg("--bag")
+        .arg(&bag)
+        .output()
+        .unwrap();
+    assert_eq!(again.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("already holds a bag"));
+}

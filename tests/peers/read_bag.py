@@ -1,0 +1,65 @@
+"""Read a bag directory with two independent readers and print what each decoded, as JSON.
+
+  read_bag.py BAG_DIR MSG_DIR
+
+rosbags: the bag directory with the types registered from msg/*.msg.
+mcap + mcap-ros2-support: the .mcap file, decoding with the ros2msg schemas stored in it.
+"""
+import json
+import sys
+from pathlib import Path
+
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore, get_types_from_msg
+
+
+def summarize(topic, msg, out):
+    out["counts"][topic] = out["counts"].get(topic, 0) + 1
+    if topic == "/world/outcome":
+        out["outcomes"].append([int(msg.run), int(msg.trial), msg.outcome, int(msg.steps), [int(x) for x in msg.final_cells]])
+    elif topic == "/world/state":
+        out["states"].append([int(msg.run), int(msg.trial), int(msg.step), [int(x) for x in msg.cells], [int(x) for x in msg.last_moves]])
+    elif topic.endswith("/diagnostics") and msg.step == 1:
+        out["first_steps"].append([msg.agent, int(msg.run), int(msg.trial), msg.goal, [float(x) for x in msg.trial_prior],
+                                   [float(x) for x in msg.context_belief], [int(x) for x in msg.allowed_policies],
+                                   [float(x) for x in msg.policy_values], float(msg.precision)])
+    elif topic == "/maze/layout":
+        out["layout"] = {"experiment": msg.experiment, "rows": list(msg.rows), "red": int(msg.red_goal)}
+
+
+def empty():
+    return {"counts": {}, "outcomes": [], "states": [], "first_steps": [], "layout": None}
+
+
+def with_rosbags(bag, msg_dir):
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    types = {}
+    for f in sorted(Path(msg_dir).glob("*.msg")):
+        types.update(get_types_from_msg(f.read_text(), f"interactive_inference_msgs/msg/{f.stem}"))
+    ts.register(types)
+    out = empty()
+    with AnyReader([Path(bag)], default_typestore=ts) as reader:
+        for conn, _t, raw in reader.messages():
+            summarize(conn.topic, reader.deserialize(raw, conn.msgtype), out)
+    return out
+
+
+def with_mcap(bag):
+    out = empty()
+    mcap_file = next(Path(bag).glob("*.mcap"))
+    with open(mcap_file, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for _schema, channel, _message, msg in reader.iter_decoded_messages():
+            summarize(channel.topic, msg, out)
+    return out
+
+
+def main():
+    bag, msg_dir = sys.argv[1], sys.argv[2]
+    print(json.dumps({"rosbags": with_rosbags(bag, msg_dir), "mcap": with_mcap(bag)}))
+
+
+if __name__ == "__main__":
+    main()
