@@ -10,9 +10,9 @@ use crate::dyad::draws::{categorical, stream};
 use crate::dyad::DrawSource;
 use crate::engine::Workspace;
 use crate::error::{NodeError, SimError};
-use crate::interface::{AgentAction, AgentDiagnostics, TrialOutcome, WorldState};
+use crate::interface::{from_core, AgentAction, AgentDiagnostics, TrialOutcome, WorldState};
 use crate::maze::model::factor;
-use crate::maze::{Goal, JointAction, Move, Seat};
+use crate::maze::{Goal, Move, Seat};
 use crate::numeric::first_index_below_cumsum;
 use crate::ros_args::RosArgs;
 use rand::Rng;
@@ -65,36 +65,6 @@ impl Event {
             Event::State(s) => (s.run, s.trial),
             Event::Outcome(o) => (o.run, o.trial),
         }
-    }
-}
-
-fn diagnostics(seat: Seat, (run, trial): (usize, usize), (goal, prior): (Goal, &[f64]), s: &StepRecord, ids: &[u16]) -> AgentDiagnostics {
-    let d = &s.decision;
-    let mut belief = [0.0; 4];
-    belief.iter_mut().zip(&d.posterior[factor::CONTEXT]).for_each(|(a, b)| *a = *b);
-    let mut marginal = [0.0; 25];
-    marginal.iter_mut().zip(&d.action_marginal).for_each(|(a, b)| *a = *b);
-    AgentDiagnostics {
-        stamp: now_stamp(),
-        agent: seat.name().to_string(),
-        run: run as u32,
-        trial: trial as u32,
-        step: s.t as u32 + 1,
-        goal: goal.name().to_string(),
-        trial_prior: {
-            let mut p = [0.0; 4];
-            p.iter_mut().zip(prior).for_each(|(a, b)| *a = *b);
-            p
-        },
-        context_belief: belief,
-        precision: d.precision,
-        allowed_policies: d.allowed.iter().map(|&k| ids[k]).collect(),
-        policy_values: d.values.iter().map(|v| v.g).collect(),
-        policy_risk: d.values.iter().map(|v| v.risk).collect(),
-        policy_ambiguity: d.values.iter().map(|v| v.ambiguity).collect(),
-        policy_posterior: d.pi.clone(),
-        action_marginal: marginal,
-        joint_action: s.action as u8 + 1,
     }
 }
 
@@ -179,19 +149,9 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         let horizon = exp.horizon();
         let mut ws = Workspace::default();
         let publish = |s: &StepRecord, run: usize, trial: usize, goal: Goal, prior: &[f64]| -> Result<(), NodeError> {
-            let joint = JointAction::from_index(s.action).unwrap_or(JointAction::WAIT);
-            action_pub
-                .publish(AgentAction {
-                    stamp: now_stamp(),
-                    agent: seat.name().to_string(),
-                    run: run as u32,
-                    trial: trial as u32,
-                    step: s.t as u32 + 1,
-                    r#move: joint.own.index() as u8 + 1,
-                    predicted_other_move: joint.other.index() as u8 + 1,
-                })
-                .map_err(|e| io(&format!("{e:?}")))?;
-            diag_pub.publish(diagnostics(seat, (run, trial), (goal, prior), s, &ids)).map_err(|e| io(&format!("{e:?}")))
+            action_pub.publish(from_core::action(seat, (run, trial), s, now_stamp())).map_err(|e| io(&format!("{e:?}")))?;
+            let diag = from_core::diagnostics(seat, (run, trial), (goal, prior), s, &ids, now_stamp());
+            diag_pub.publish(diag).map_err(|e| io(&format!("{e:?}")))
         };
         // Trials are driven by the world's step-1 states. An agent that joins late, or comes
         // back after a crash, takes its seat at the next trial start it sees (fresh session if

@@ -131,19 +131,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
     smol::block_on(executor.run(async {
         let mut diags = Diagnostics::new(exp);
-        let g = &exp.maze.grid;
-        let layout = MazeLayout {
-            stamp: now_stamp(),
-            experiment: exp.name.clone(),
-            n_rows: g.n_rows() as u32,
-            n_cols: g.n_cols() as u32,
-            rows: cfg.raw.maze.rows.clone(),
-            red_goal: exp.maze.red.number() as u16,
-            blue_goal: exp.maze.blue.number() as u16,
-            corridor: exp.maze.corridor.iter().map(|c| c.number() as u16).collect(),
-            agent_names: Seat::BOTH.iter().map(|s| s.name().to_string()).collect(),
-            agent_starts: exp.agents.iter().map(|a| a.start.number() as u16).collect(),
-        };
+        let layout = crate::interface::from_core::layout(exp, &cfg.raw.maze.rows, now_stamp());
         layout_pub.publish(layout).map_err(|e| io(&format!("{e:?}")))?;
         markers_pub.publish(maze_markers(&exp.maze, now_stamp())).map_err(|e| io(&format!("{e:?}")))?;
         let parameters = serde_json::json!({
