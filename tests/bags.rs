@@ -121,3 +121,24 @@ fn metadata_has_every_field_rosbag2_requires() {
     assert_eq!(again.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&again.stderr).contains("already holds a bag"));
 }
+
+#[test]
+fn analyze_of_a_simulated_bag_equals_summarize_of_the_same_run() {
+    let out = std::env::temp_dir().join(format!("ii-bag-analyze-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    simulate_with_bag(&out);
+    let bin = env!("CARGO_BIN_EXE_interactive_inference");
+    assert!(Command::new(bin).env("RUST_LOG", "warn").arg("summarize").arg(&out).output().unwrap().status.success());
+    let analyzed = out.join("analysis");
+    let a = Command::new(bin).env("RUST_LOG", "warn").arg("analyze").arg(out.join("bag")).arg("--out").arg(&analyzed).output().unwrap();
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    for f in ["trials.csv", "summary.csv"] {
+        assert_eq!(
+            std::fs::read_to_string(analyzed.join(f)).unwrap(),
+            std::fs::read_to_string(out.join(f)).unwrap(),
+            "{f} of the bag differs from the run's"
+        );
+    }
+    let bad = Command::new(bin).env("RUST_LOG", "warn").arg("analyze").arg(out.join("nothing")).output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+}

@@ -3,6 +3,7 @@
 //! rosbag2 requires (`shared/ROS2_INTEROP.md` §5).
 
 pub mod offline;
+pub mod read;
 
 use crate::interface::std_types::TypeName;
 use serde::Serialize;

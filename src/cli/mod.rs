@@ -1,5 +1,6 @@
 //! Subcommands of the research CLI.
 
+mod analyze;
 mod plot_cmd;
 mod policy_values;
 mod replay_trace;
@@ -36,6 +37,8 @@ enum Command {
     },
     /// SVG and PNG figures of a batch directory in the style of the paper.
     Plot(plot_cmd::Args),
+    /// The per-trial metrics of a bag (as `summarize` computes them for `simulate`).
+    Analyze(analyze::Args),
 }
 
 /// Runs a parsed command line.
@@ -46,5 +49,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::PolicyValues(a) => policy_values::run(a),
         Command::ReplayTrace { file } => replay_trace::run(&file),
         Command::Plot(a) => plot_cmd::run(a),
+        Command::Analyze(a) => analyze::run(a),
     }
 }

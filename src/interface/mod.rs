@@ -9,6 +9,7 @@ pub mod from_core;
 pub mod msg_def;
 pub mod msgs;
 pub mod std_types;
+pub mod to_rows;
 
 pub use cdr::{decode, encode};
 pub use msgs::{AgentAction, AgentDiagnostics, MazeLayout, RosMessage, Time, TrialOutcome, WorldState};

@@ -11,11 +11,8 @@ use crate::error::{NodeError, SimError};
 use crate::interface::msgs::Expectation;
 use crate::interface::std_types::{cell_pose, maze_markers, Header, MarkerArray, PoseStamped, StdString, MAZE_FRAME};
 use crate::interface::{AgentAction, AgentDiagnostics, MazeLayout, TrialOutcome, WorldState};
-use crate::maze::policies::{plan_class, planning_library};
-use crate::maze::{Cell, Move, PlanClass, Seat};
-use crate::metrics::{metrics_from_views, AgentTrialView, FirstStepView};
-use crate::output::trials_csv;
-use std::collections::BTreeMap;
+use crate::interface::to_rows::{Diagnostics, PlayedTrial};
+use crate::maze::{Cell, Move, Seat};
 use crate::ros_args::RosArgs;
 use rand_chacha::ChaCha20Rng;
 use std::path::PathBuf;
@@ -184,7 +181,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                 )
                 .await?;
                 played.push(trial_record);
-                diags.drain(&diag_subs);
+                drain(&mut diags, &diag_subs);
             }
         }
         let wall = started.elapsed();
@@ -205,7 +202,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         // Diagnostics may trail the last actions a little: give them a moment.
         let until = Instant::now() + Duration::from_millis(500);
         while !diags.complete(&played) && Instant::now() < until {
-            diags.drain(&diag_subs);
+            drain(&mut diags, &diag_subs);
             smol::Timer::after(Duration::from_millis(5)).await;
         }
         if let Some(dir) = &out {
@@ -221,100 +218,19 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     }))
 }
 
+/// Takes every pending diagnostics message.
+fn drain(diags: &mut Diagnostics, subs: &[ros2_client::Subscription<AgentDiagnostics>]) {
+    for (seat, sub) in subs.iter().enumerate() {
+        while let Ok(Some((d, _))) = sub.take() {
+            diags.add(seat, &d);
+        }
+    }
+}
+
 /// Logs the first rejections, then every 1000th, so that a flood cannot flood the log.
 fn log_rejection(count: usize, what: &dyn std::fmt::Display) {
     if count <= 10 || count % 1000 == 0 {
         log::warn!("{what} ({count} rejected so far)");
-    }
-}
-
-/// What the world saw of one trial.
-#[derive(Debug, Clone)]
-pub struct PlayedTrial {
-    run: u32,
-    trial: u32,
-    outcome: &'static str,
-    t_end: usize,
-    paths: [Vec<Cell>; 2],
-    reason: String,
-}
-
-#[derive(Debug, Clone, Default)]
-struct AgentParts {
-    goal: Option<&'static str>,
-    prior: Option<[f64; 4]>,
-    first: Option<FirstStepView>,
-    step2: Option<Vec<f64>>,
-}
-
-/// The agents' diagnostics the world needs for the agent-side columns of `trials.csv`.
-struct Diagnostics {
-    index_of: BTreeMap<u16, usize>,
-    classes: [Vec<PlanClass>; 2],
-    parts: BTreeMap<(u32, u32, usize), AgentParts>,
-}
-
-impl Diagnostics {
-    fn new(exp: &Experiment) -> Self {
-        // Ids of the widest library any agent may plan with (the receding one contains the
-        // reference plans first).
-        let library = planning_library(&exp.plans, true);
-        let classes = Seat::BOTH.map(|seat| {
-            library.iter().map(|p| plan_class(&exp.maze.grid, exp.agent(seat).start, p.moves(seat), &exp.maze.corridor)).collect()
-        });
-        let index_of = library.iter().enumerate().map(|(i, p)| (p.id, i)).collect();
-        Self { index_of, classes, parts: BTreeMap::new() }
-    }
-
-    fn drain(&mut self, subs: &[ros2_client::Subscription<AgentDiagnostics>]) {
-        for (seat, sub) in subs.iter().enumerate() {
-            while let Ok(Some((d, _))) = sub.take() {
-                if d.validate().is_err() || d.agent != Seat::BOTH[seat].name() {
-                    continue;
-                }
-                let entry = self.parts.entry((d.run, d.trial, seat)).or_default();
-                match d.step {
-                    1 => {
-                        entry.goal = Some(if d.goal == "red" { "red" } else { "blue" });
-                        entry.prior = Some(d.trial_prior);
-                        let allowed: Option<Vec<usize>> = d.allowed_policies.iter().map(|id| self.index_of.get(id).copied()).collect();
-                        entry.first = allowed.map(|allowed| FirstStepView { allowed, pi: d.policy_posterior.clone(), g: d.policy_values.clone() });
-                    }
-                    2 => entry.step2 = Some(d.context_belief.to_vec()),
-                    _ => {}
-                }
-            }
-        }
-    }
-
-    fn complete(&self, played: &[PlayedTrial]) -> bool {
-        played.iter().all(|p| {
-            (0..2).all(|s| {
-                self.parts.get(&(p.run, p.trial, s)).is_some_and(|a| a.first.is_some() && (p.t_end < 2 || a.step2.is_some()))
-            })
-        })
-    }
-
-    /// `trials.csv` in `simulate`'s format, and `outcomes.csv` with the failure reasons.
-    fn rows(&self, exp: &Experiment, played: &[PlayedTrial]) -> (String, String) {
-        let mut csv = trials_csv::header_line();
-        let mut outcomes = String::from("run,trial,outcome,steps,reason\n");
-        for p in played {
-            let views = [0usize, 1].map(|s| {
-                let a = self.parts.get(&(p.run, p.trial, s)).cloned().unwrap_or_default();
-                AgentTrialView {
-                    path: p.paths[s].clone(),
-                    goal: a.goal.unwrap_or("unknown"),
-                    prior: a.prior.unwrap_or([f64::NAN; 4]),
-                    first_step: a.first,
-                    context_step2: a.step2,
-                }
-            });
-            let m = metrics_from_views(exp, (p.run as usize, p.trial as usize, p.outcome, p.t_end), views, &self.classes);
-            csv.push_str(&trials_csv::row_line(&m));
-            outcomes.push_str(&format!("{},{},{},{},{}\n", p.run, p.trial, p.outcome, p.t_end, p.reason));
-        }
-        (csv, outcomes)
     }
 }
 

@@ -1,0 +1,95 @@
+//! Reading a bag back: the trials it holds, as `trials.csv` rows computed by the same metrics as
+//! `simulate` (for `analyze`).
+
+use super::BagError;
+use crate::config;
+use crate::dyad::Experiment;
+use crate::interface::to_rows::{Diagnostics, PlayedTrial};
+use crate::interface::{decode, AgentDiagnostics, TrialOutcome, WorldState};
+use crate::maze::{Cell, Seat};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// What `analyze` needs from a bag.
+pub struct BagContents {
+    /// The experiment, from `custom_data.config` of `metadata.yaml`.
+    pub experiment: Experiment,
+    /// `trials.csv` text.
+    pub trials_csv: String,
+    /// `outcomes.csv` text.
+    pub outcomes_csv: String,
+    /// Messages that could not be decoded or were out of range (ignored).
+    pub rejected: usize,
+}
+
+fn io(path: &Path, e: &dyn std::fmt::Display) -> BagError {
+    BagError::Io { path: path.to_path_buf(), message: e.to_string() }
+}
+
+/// Reads a bag directory written by `simulate --bag` (or a recorder of the same topics).
+pub fn read_bag(dir: &Path) -> Result<BagContents, BagError> {
+    let meta_path = dir.join("metadata.yaml");
+    let meta_text = std::fs::read_to_string(&meta_path).map_err(|e| io(&meta_path, &e))?;
+    let meta: serde_yaml::Value = serde_yaml::from_str(&meta_text).map_err(|e| io(&meta_path, &e))?;
+    let info = &meta["rosbag2_bagfile_information"];
+    let config_text = info["custom_data"]["config"]
+        .as_str()
+        .ok_or_else(|| io(&meta_path, &"custom_data.config is missing: the experiment cannot be known"))?;
+    let raw: config::RawParams = serde_yaml::from_str(config_text).map_err(|e| io(&meta_path, &format!("custom_data.config: {e}")))?;
+    let experiment = config::validate(&meta_path, &raw).map_err(|e| io(&meta_path, &e))?;
+    let files: Vec<String> = info["relative_file_paths"]
+        .as_sequence()
+        .map(|v| v.iter().filter_map(|f| f.as_str().map(str::to_string)).collect())
+        .unwrap_or_default();
+    let n_cells = experiment.maze.grid.n_cells();
+    let mut diags = Diagnostics::new(&experiment);
+    let mut paths: BTreeMap<(u32, u32), [Vec<Cell>; 2]> = BTreeMap::new();
+    let mut played = Vec::new();
+    let mut rejected = 0;
+    for file in files {
+        let path = dir.join(&file);
+        let bytes = std::fs::read(&path).map_err(|e| io(&path, &e))?;
+        let stream = mcap::MessageStream::new(&bytes).map_err(|e| io(&path, &e))?;
+        for message in stream {
+            let Ok(m) = message else {
+                rejected += 1;
+                break; // a truncated tail (e.g. a killed recorder): keep what was read
+            };
+            let topic = m.channel.topic.as_str();
+            if topic.ends_with("/world/state") {
+                match decode::<WorldState>(&m.data) {
+                    Ok(s) if s.cells.len() == 2 && s.cells.iter().all(|&c| c >= 1 && usize::from(c) <= n_cells) => {
+                        let p = paths.entry((s.run, s.trial)).or_default();
+                        for (i, &c) in s.cells.iter().enumerate() {
+                            p[i].push(Cell::from_index(usize::from(c) - 1));
+                        }
+                    }
+                    _ => rejected += 1,
+                }
+            } else if topic.ends_with("/world/outcome") {
+                match decode::<TrialOutcome>(&m.data) {
+                    Ok(o) if o.final_cells.len() == 2 && o.final_cells.iter().all(|&c| c >= 1 && usize::from(c) <= n_cells) => {
+                        let mut p = paths.remove(&(o.run, o.trial)).unwrap_or_default();
+                        for (i, &c) in o.final_cells.iter().enumerate() {
+                            p[i].push(Cell::from_index(usize::from(c) - 1));
+                        }
+                        let outcome = match o.outcome.as_str() {
+                            "red" => "red",
+                            "blue" => "blue",
+                            _ => "fail",
+                        };
+                        played.push(PlayedTrial { run: o.run, trial: o.trial, outcome, t_end: o.steps as usize, paths: p, reason: o.reason });
+                    }
+                    _ => rejected += 1,
+                }
+            } else if let Some(seat) = Seat::BOTH.iter().position(|s| topic.ends_with(&format!("/agents/{}/diagnostics", s.name()))) {
+                match decode::<AgentDiagnostics>(&m.data) {
+                    Ok(d) => diags.add(seat, &d),
+                    Err(_) => rejected += 1,
+                }
+            }
+        }
+    }
+    let (trials_csv, outcomes_csv) = diags.rows(&experiment, &played);
+    Ok(BagContents { experiment, trials_csv, outcomes_csv, rejected })
+}
