@@ -142,3 +142,17 @@ fn analyze_of_a_simulated_bag_equals_summarize_of_the_same_run() {
     let bad = Command::new(bin).env("RUST_LOG", "warn").arg("analyze").arg(out.join("nothing")).output().unwrap();
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn the_analysis_example_loads_a_bag_into_pandas_and_plots_the_beliefs() {
+    let out = std::env::temp_dir().join(format!("ii-bag-pandas-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    simulate_with_bag(&out);
+    let png = out.join("beliefs.png");
+    let run = Command::new(python()).arg(root().join("launch_scripts/bag_beliefs.py")).arg(out.join("bag")).arg(&png).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let table = String::from_utf8_lossy(&run.stdout);
+    assert!(table.contains("prior_RR") && table.contains("white") && table.contains("grey"), "{table}");
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+}
