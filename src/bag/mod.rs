@@ -59,6 +59,20 @@ bag_message!(
     crate::interface::TrialOutcome
 );
 
+impl BagMessage for crate::interface::std_types::PoseStamped {
+    fn schema() -> String {
+        [
+            "std_msgs/Header header\ngeometry_msgs/Pose pose\n",
+            "MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n",
+            &format!("MSG: builtin_interfaces/Time\n{TIME_MSG}"),
+            "MSG: geometry_msgs/Pose\nPoint position\nQuaternion orientation\n",
+            "MSG: geometry_msgs/Point\nfloat64 x\nfloat64 y\nfloat64 z\n",
+            "MSG: geometry_msgs/Quaternion\nfloat64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n",
+        ]
+        .join(&format!("{SEPARATOR}\n"))
+    }
+}
+
 struct Channel {
     id: u16,
     type_name: String,
@@ -93,6 +107,9 @@ impl BagWriter {
             .profile("ros2")
             .library(concat!("interactive_inference ", env!("CARGO_PKG_VERSION")))
             .compression(None)
+            // Unchunked: every record is complete when written, so a killed writer leaves a
+            // file that readers can scan up to its last flush.
+            .use_chunks(false)
             .create(BufWriter::new(f))
             .map_err(|e| BagError::Encode(e.to_string()))?;
         Ok(Self {
@@ -142,9 +159,22 @@ impl BagWriter {
         Ok(())
     }
 
+    /// Makes everything written so far durable: ends the MCAP chunk, flushes the file and
+    /// rewrites `metadata.yaml` with the counts so far. A process killed after this leaves a
+    /// bag that opens and holds every message up to here.
+    pub fn checkpoint(&mut self) -> Result<(), BagError> {
+        self.writer.flush().map_err(|e| BagError::Encode(e.to_string()))?;
+        self.write_metadata()
+    }
+
     /// Finishes the MCAP summary and writes `metadata.yaml`.
     pub fn finish(mut self) -> Result<PathBuf, BagError> {
         self.writer.finish().map_err(|e| BagError::Encode(e.to_string()))?;
+        self.write_metadata()?;
+        Ok(self.dir.clone())
+    }
+
+    fn write_metadata(&self) -> Result<(), BagError> {
         let start = self.first.unwrap_or(0);
         let duration = self.last.saturating_sub(start);
         let count: u64 = self.channels.values().map(|c| c.count).sum();
@@ -184,8 +214,11 @@ impl BagWriter {
         };
         let text = serde_yaml::to_string(&meta).map_err(|e| BagError::Encode(e.to_string()))?;
         let path = self.dir.join("metadata.yaml");
-        std::fs::write(&path, text).map_err(|e| BagError::Io { path: path.clone(), message: e.to_string() })?;
-        Ok(self.dir)
+        // Write aside and rename, so that a kill never leaves half a metadata.yaml.
+        let tmp = self.dir.join(".metadata.yaml.tmp");
+        std::fs::write(&tmp, text).map_err(|e| BagError::Io { path: tmp.clone(), message: e.to_string() })?;
+        std::fs::rename(&tmp, &path).map_err(|e| BagError::Io { path: path.clone(), message: e.to_string() })?;
+        Ok(())
     }
 }
 

@@ -39,6 +39,13 @@ enum Command {
     Plot(plot_cmd::Args),
     /// The per-trial metrics of a bag (as `summarize` computes them for `simulate`).
     Analyze(analyze::Args),
+    /// Record the interaction topics of a live run into a bag (the recorder node):
+    /// `record --ros-args --params-file FILE -p out:=DIR`.
+    Record {
+        /// ROS arguments, as for `recorder_node`.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
 }
 
 /// Runs a parsed command line.
@@ -50,5 +57,10 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::ReplayTrace { file } => replay_trace::run(&file),
         Command::Plot(a) => plot_cmd::run(a),
         Command::Analyze(a) => analyze::run(a),
+        Command::Record { args } => {
+            let parsed = interactive_inference::ros_args::parse(args).map_err(anyhow::Error::msg)?;
+            interactive_inference::nodes::recorder::run(&parsed)?;
+            Ok(ExitCode::SUCCESS)
+        }
     }
 }

@@ -3,6 +3,7 @@
 //! `World`, `AgentSession` and `AgentRuntime`; the science is in the core.
 
 pub mod agent;
+pub mod recorder;
 pub mod rosout;
 pub mod world;
 

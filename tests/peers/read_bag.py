@@ -9,7 +9,10 @@ import json
 import sys
 from pathlib import Path
 
+from mcap.exceptions import EndOfFile
 from mcap.reader import make_reader
+from mcap.records import Channel, Message, Schema
+from mcap.stream_reader import StreamReader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore, get_types_from_msg
@@ -46,19 +49,48 @@ def with_rosbags(bag, msg_dir):
     return out
 
 
-def with_mcap(bag):
+def with_mcap(bag, stream=False):
+    """stream=True reads sequentially, which also works on a file without its summary and
+    footer (a killed recorder's)."""
     out = empty()
     mcap_file = next(Path(bag).glob("*.mcap"))
     with open(mcap_file, "rb") as f:
-        reader = make_reader(f, decoder_factories=[DecoderFactory()])
-        for _schema, channel, _message, msg in reader.iter_decoded_messages():
-            summarize(channel.topic, msg, out)
+        if not stream:
+            reader = make_reader(f, decoder_factories=[DecoderFactory()])
+            for _schema, channel, _message, msg in reader.iter_decoded_messages():
+                summarize(channel.topic, msg, out)
+            return out
+        factory, schemas, channels, decoders = DecoderFactory(), {}, {}, {}
+        try:
+            for rec in StreamReader(f, skip_magic=False, emit_chunks=False).records:
+                if isinstance(rec, Schema):
+                    schemas[rec.id] = rec
+                elif isinstance(rec, Channel):
+                    channels[rec.id] = rec
+                elif isinstance(rec, Message):
+                    ch = channels[rec.channel_id]
+                    if ch.id not in decoders:
+                        decoders[ch.id] = factory.decoder_for(ch.message_encoding, schemas[ch.schema_id])
+                    summarize(ch.topic, decoders[ch.id](rec.data), out)
+        except EndOfFile:
+            out["truncated"] = True  # a killed writer's last, partial record
     return out
+
+
+def guarded(read, *args):
+    try:
+        return read(*args)
+    except Exception as e:
+        return {"error": f"{type(e).__name__}: {e}"}
 
 
 def main():
     bag, msg_dir = sys.argv[1], sys.argv[2]
-    print(json.dumps({"rosbags": with_rosbags(bag, msg_dir), "mcap": with_mcap(bag)}))
+    print(json.dumps({
+        "rosbags": guarded(with_rosbags, bag, msg_dir),
+        "mcap": guarded(with_mcap, bag),
+        "mcap_stream": guarded(with_mcap, bag, True),
+    }))
 
 
 if __name__ == "__main__":

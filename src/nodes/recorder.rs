@@ -1,0 +1,131 @@
+//! The recorder node (issue 4): subscribes to every interaction topic and writes a rosbag2 bag
+//! as it goes. After every trial outcome it checkpoints (MCAP chunk flushed, `metadata.yaml`
+//! rewritten), so a recorder killed mid-session leaves a bag with everything up to its last
+//! trial. After the experiment's last trial it finishes the summary and exits.
+
+use super::world::split_params;
+use super::{latched_qos, make_node, reader_qos, topic, topics};
+use crate::bag::{BagMessage, BagWriter};
+use crate::error::NodeError;
+use crate::interface::{AgentAction, AgentDiagnostics, MazeLayout, TrialOutcome, WorldState};
+use crate::ros_args::RosArgs;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// Node parameters besides the experiment's.
+pub const NODE_PARAMS: [&str; 2] = ["out", "discovery_timeout"];
+
+fn now_ns() -> u64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
+}
+
+fn drain<T: BagMessage + 'static + serde::de::DeserializeOwned>(
+    sub: &ros2_client::Subscription<T>,
+    name: &str,
+    bag: &mut BagWriter,
+) -> Result<Vec<T>, NodeError> {
+    let mut taken = Vec::new();
+    while let Ok(Some((m, _))) = sub.take() {
+        bag.write(name, now_ns(), &m).map_err(|e| NodeError::Io(e.to_string()))?;
+        taken.push(m);
+    }
+    Ok(taken)
+}
+
+/// Records until the experiment's runs × trials outcomes have been seen.
+pub fn run(args: &RosArgs) -> Result<(), NodeError> {
+    let (params, exp_args) = split_params(args, &NODE_PARAMS);
+    let cfg = exp_args.experiment()?;
+    let out = params
+        .iter()
+        .rev()
+        .find(|(k, _)| k == "out")
+        .map(|(_, v)| PathBuf::from(v))
+        .ok_or_else(|| NodeError::Setup("-p out:=DIR is required (the bag directory)".into()))?;
+    let discovery = params
+        .iter()
+        .rev()
+        .find(|(k, _)| k == "discovery_timeout")
+        .and_then(|(_, v)| v.parse::<f64>().ok())
+        .map_or(Duration::from_secs(30), Duration::from_secs_f64);
+    let exp = &cfg.experiment;
+    let (_context, mut node) = make_node(args, "recorder")?;
+    let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
+    let full = |t: &str| format!("/{t}");
+    let layout = node
+        .create_subscription::<MazeLayout>(&topic::<MazeLayout>(&node, args, topics::LAYOUT, &latched_qos())?, Some(latched_qos().history(ros2_client::qos::History::KeepLast { depth: 10 })))
+        .map_err(|e| io(&e))?;
+    let state = node.create_subscription::<WorldState>(&topic::<WorldState>(&node, args, topics::STATE, &super::default_qos())?, Some(reader_qos())).map_err(|e| io(&e))?;
+    let action = node.create_subscription::<AgentAction>(&topic::<AgentAction>(&node, args, topics::ACTION, &super::default_qos())?, Some(reader_qos())).map_err(|e| io(&e))?;
+    let outcome = node.create_subscription::<TrialOutcome>(&topic::<TrialOutcome>(&node, args, topics::OUTCOME, &super::default_qos())?, Some(reader_qos())).map_err(|e| io(&e))?;
+    let pose_names: Vec<String> = ["white", "grey"].iter().map(|s| topics::pose(s)).collect();
+    let poses = pose_names
+        .iter()
+        .map(|n| {
+            let t = topic::<crate::interface::std_types::PoseStamped>(&node, args, n, &super::default_qos())?;
+            node.create_subscription::<crate::interface::std_types::PoseStamped>(&t, Some(reader_qos())).map_err(|e| io(&e))
+        })
+        .collect::<Result<Vec<_>, NodeError>>()?;
+    let diag_names: Vec<String> = ["white", "grey"].iter().map(|s| topics::diagnostics(s)).collect();
+    let diags = diag_names
+        .iter()
+        .map(|n| {
+            let t = topic::<AgentDiagnostics>(&node, args, n, &super::default_qos())?;
+            node.create_subscription::<AgentDiagnostics>(&t, Some(reader_qos())).map_err(|e| io(&e))
+        })
+        .collect::<Result<Vec<_>, NodeError>>()?;
+    let mut custom = BTreeMap::new();
+    custom.insert("experiment".to_string(), exp.name.clone());
+    custom.insert("seed".to_string(), cfg.raw.seed.to_string());
+    custom.insert("runs".to_string(), cfg.raw.runs.to_string());
+    custom.insert("crate_version".to_string(), env!("CARGO_PKG_VERSION").to_string());
+    custom.insert("config".to_string(), serde_yaml::to_string(&cfg.raw).map_err(|e| io(&e))?);
+    custom.insert("rng".to_string(), crate::output::manifest::RNG_DESCRIPTION.to_string());
+    custom.insert("source".to_string(), "recorded over DDS".to_string());
+    let mut bag = BagWriter::create(&out, custom).map_err(|e| io(&e))?;
+    bag.checkpoint().map_err(|e| io(&e))?;
+    let executor = smol::Executor::new();
+    executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
+    let expected = cfg.raw.runs * exp.trials;
+    smol::block_on(executor.run(async {
+        let deadline = Instant::now() + discovery;
+        while state.get_publisher_count(&node) < 1 {
+            if Instant::now() > deadline {
+                return Err(NodeError::Timeout(format!("no world publishing within {discovery:?}")));
+            }
+            smol::Timer::after(Duration::from_millis(10)).await;
+        }
+        log::info!("recording {} ({} trials) into {}", exp.name, expected, out.display());
+        let mut seen = 0;
+        while seen < expected {
+            let mut any = !drain(&layout, &full(topics::LAYOUT), &mut bag)?.is_empty();
+            any |= !drain(&state, &full(topics::STATE), &mut bag)?.is_empty();
+            any |= !drain(&action, &full(topics::ACTION), &mut bag)?.is_empty();
+            for (sub, name) in diags.iter().zip(&diag_names) {
+                any |= !drain(sub, &full(name), &mut bag)?.is_empty();
+            }
+            for (sub, name) in poses.iter().zip(&pose_names) {
+                any |= !drain(sub, &full(name), &mut bag)?.is_empty();
+            }
+            let outcomes = drain(&outcome, &full(topics::OUTCOME), &mut bag)?;
+            if !outcomes.is_empty() {
+                seen += outcomes.len();
+                bag.checkpoint().map_err(|e| io(&e))?;
+                any = true;
+            }
+            if !any {
+                smol::Timer::after(Duration::from_micros(500)).await;
+            }
+        }
+        // The agents' last diagnostics may trail the final outcome a little.
+        smol::Timer::after(Duration::from_millis(100)).await;
+        for (sub, name) in diags.iter().zip(&diag_names) {
+            drain(sub, &full(name), &mut bag)?;
+        }
+        Ok(())
+    }))?;
+    bag.finish().map_err(|e| io(&e))?;
+    log::info!("bag finished: {}", out.display());
+    Ok(())
+}

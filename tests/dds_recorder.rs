@@ -1,0 +1,92 @@
+//! The recorder node over DDS: a recorded session's bag opens in both Python readers and
+//! `analyze` of it equals the world's trials; a recorder killed mid-session leaves a bag whose
+//! metadata and messages up to its last checkpoint can still be read. Isolated namespace only.
+
+mod common;
+
+use common::dds::{assert_isolated, finish, node, python, root, Killer};
+use std::process::Command;
+use std::time::Duration;
+
+const LOG: &str = "warn,rustdds=error,ros2_client=off";
+
+fn read(bag: &std::path::Path) -> serde_json::Value {
+    let out = Command::new(python()).arg(root().join("tests/peers/read_bag.py")).arg(bag).arg(root().join("msg")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).expect("reader JSON")
+}
+
+fn analyze(bag: &std::path::Path, out: &std::path::Path) -> String {
+    let a = Command::new(env!("CARGO_BIN_EXE_interactive_inference")).env("RUST_LOG", "warn").arg("analyze").arg(bag).arg("--out").arg(out).output().unwrap();
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    std::fs::read_to_string(out.join("trials.csv")).unwrap()
+}
+
+fn session(domain: u16, tag: &str, trials: &str, world_extra: &[&str]) -> (Killer, std::path::PathBuf) {
+    assert_isolated();
+    let dir = std::env::temp_dir().join(format!("ii-rec-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let cfg = root().join("config/sim2_leader_red.yaml");
+    let base = vec!["runs:=1".to_string(), format!("trials:={trials}")];
+    let with = |extra: &[&str]| base.iter().cloned().chain(extra.iter().map(|s| s.to_string())).collect::<Vec<_>>();
+    let mut world = with(&["observers:=1"]);
+    world.extend(world_extra.iter().map(|s| s.to_string()));
+    world.push(format!("out:={}", dir.join("world").display()));
+    let nodes = Killer(vec![
+        node(env!("CARGO_BIN_EXE_recorder_node"), domain, &cfg, &with(&[&format!("out:={}", dir.join("bag").display())]), LOG, false),
+        node(env!("CARGO_BIN_EXE_agent_node"), domain, &cfg, &with(&["observers:=1", "seat:=white"]), LOG, false),
+        node(env!("CARGO_BIN_EXE_agent_node"), domain, &cfg, &with(&["observers:=1", "seat:=grey"]), LOG, false),
+        node(env!("CARGO_BIN_EXE_world_node"), domain, &cfg, &world, LOG, false),
+    ]);
+    (nodes, dir)
+}
+
+#[test]
+fn a_recorded_session_opens_in_both_readers_and_analyze_equals_the_world() {
+    let (mut nodes, dir) = session(95, "clean", "6", &[]);
+    for n in &mut nodes.0 {
+        finish(n, Duration::from_secs(90));
+    }
+    let bag = dir.join("bag");
+    let v = read(&bag);
+    assert!(v["rosbags"].get("error").is_none(), "rosbags: {}", v["rosbags"]);
+    assert_eq!(v["rosbags"], v["mcap"], "the readers disagree");
+    assert_eq!(v["mcap"]["counts"], v["mcap_stream"]["counts"]);
+    let world = std::fs::read_to_string(dir.join("world/trials.csv")).unwrap();
+    let steps: u64 = world.lines().skip(1).map(|l| l.split(',').nth(3).unwrap().parse::<u64>().unwrap()).sum();
+    let c = &v["rosbags"]["counts"];
+    assert_eq!(c["/world/state"], steps);
+    assert_eq!(c["/agents/action"], 2 * steps);
+    assert_eq!(c["/agents/white/pose"], steps);
+    assert_eq!(c["/world/outcome"], 6);
+    assert_eq!(analyze(&bag, &dir.join("analysis")), world, "analyze of the recorded bag differs from the world's trials");
+}
+
+#[test]
+fn a_killed_recorder_leaves_a_bag_that_still_opens_up_to_its_last_checkpoint() {
+    let (mut nodes, dir) = session(96, "killed", "30", &["step_period:=0.02"]);
+    std::thread::sleep(Duration::from_millis(3000));
+    nodes.0[0].kill().expect("kill the recorder");
+    let _ = nodes.0[0].wait();
+    for n in nodes.0.iter_mut().skip(1) {
+        finish(n, Duration::from_secs(90));
+    }
+    let bag = dir.join("bag");
+    let meta: serde_yaml::Value = serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
+    let checkpointed = meta["rosbag2_bagfile_information"]["message_count"].as_u64().unwrap();
+    assert!(checkpointed > 0, "no checkpoint before the kill");
+    let v = read(&bag);
+    let stream = &v["mcap_stream"];
+    let total: u64 = stream["counts"].as_object().unwrap().values().map(|n| n.as_u64().unwrap()).sum();
+    assert!(total >= checkpointed, "{total} messages readable, {checkpointed} checkpointed");
+    let outcomes = stream["outcomes"].as_array().unwrap().len();
+    assert!((1..30).contains(&outcomes), "the kill was meant to land mid-session: {outcomes} outcomes");
+    // What was recorded is the world's run, trial for trial.
+    let analyzed = analyze(&bag, &dir.join("analysis"));
+    let world = std::fs::read_to_string(dir.join("world/trials.csv")).unwrap();
+    let rows: Vec<&str> = analyzed.lines().collect();
+    assert!(rows.len() > 1);
+    for (a, w) in rows.iter().zip(world.lines()) {
+        assert_eq!(a, &w);
+    }
+}
