@@ -1,17 +1,6 @@
 //! `agent_node`: one active-inference agent over ROS 2
 //! (`--ros-args --params-file config/X.yaml -p seat:=white|grey`).
-use std::process::ExitCode;
 
-fn main() -> ExitCode {
-    interactive_inference::nodes::rosout::init("info,rustdds=error,ros2_client=warn");
-    let result = interactive_inference::ros_args::parse(std::env::args().skip(1))
-        .map_err(|e| interactive_inference::error::NodeError::Setup(e))
-        .and_then(|a| interactive_inference::nodes::agent::run(&a));
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("agent_node: {e}");
-            ExitCode::from(2)
-        }
-    }
+fn main() -> std::process::ExitCode {
+    interactive_inference::nodes::node_main("agent_node", interactive_inference::nodes::agent::run)
 }

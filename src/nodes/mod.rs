@@ -106,3 +106,16 @@ pub fn only_loopback() -> bool {
         .map(|t| t.lines().skip(2).filter_map(|l| l.split(':').next()).map(str::trim).all(|i| i == "lo"))
         .unwrap_or(false)
 }
+
+/// The `main` of a node binary: logging (terminal and `/rosout`), ROS arguments, `run`, and
+/// exit status 2 with the error on failure.
+pub fn node_main(name: &str, run: fn(&RosArgs) -> Result<(), NodeError>) -> std::process::ExitCode {
+    rosout::init("info,rustdds=error,ros2_client=warn");
+    match crate::ros_args::parse(std::env::args().skip(1)).map_err(NodeError::Setup).and_then(|a| run(&a)) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{name}: {e}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}
