@@ -85,16 +85,8 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         Some("grey") => Seat::Grey,
         other => return Err(NodeError::Setup(format!("-p seat:={}: expected white or grey", other.unwrap_or("<missing>")))),
     };
-    let discovery_timeout = params
-        .iter()
-        .rev()
-        .find(|(k, _)| k == "discovery_timeout")
-        .and_then(|(_, v)| v.parse::<f64>().ok())
-        .map_or(Duration::from_secs(30), Duration::from_secs_f64);
-    let observers = match params.iter().rev().find(|(k, _)| k == "observers") {
-        None => 0,
-        Some((_, v)) => v.parse::<usize>().map_err(|_| NodeError::Setup(format!("-p observers:={v}: expected a count")))?,
-    };
+    let discovery_timeout = super::world::seconds(&params, "discovery_timeout", 30.0)?;
+    let observers = super::world::count(&params, "observers")?;
     let (_context, mut node) = make_node(args, &format!("{}_agent", seat.name()))?;
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
     let state_sub = node

@@ -43,12 +43,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         .find(|(k, _)| k == "out")
         .map(|(_, v)| PathBuf::from(v))
         .ok_or_else(|| NodeError::Setup("-p out:=DIR is required (the bag directory)".into()))?;
-    let discovery = params
-        .iter()
-        .rev()
-        .find(|(k, _)| k == "discovery_timeout")
-        .and_then(|(_, v)| v.parse::<f64>().ok())
-        .map_or(Duration::from_secs(30), Duration::from_secs_f64);
+    let discovery = super::world::seconds(&params, "discovery_timeout", 30.0)?;
     let exp = &cfg.experiment;
     let (_context, mut node) = make_node(args, "recorder")?;
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());

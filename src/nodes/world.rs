@@ -51,7 +51,8 @@ pub fn split_params(args: &RosArgs, node_params: &[&str]) -> (Vec<(String, Strin
     (mine, RosArgs { params: rest, ..args.clone() })
 }
 
-fn seconds(params: &[(String, String)], key: &str, default: f64) -> Result<Duration, NodeError> {
+/// A node parameter in seconds (> 0); a bad value is an error naming it.
+pub(super) fn seconds(params: &[(String, String)], key: &str, default: f64) -> Result<Duration, NodeError> {
     match params.iter().rev().find(|(k, _)| k == key) {
         None => Ok(Duration::from_secs_f64(default)),
         Some((_, v)) => v
@@ -60,6 +61,14 @@ fn seconds(params: &[(String, String)], key: &str, default: f64) -> Result<Durat
             .filter(|s| s.is_finite() && *s > 0.0)
             .map(Duration::from_secs_f64)
             .ok_or_else(|| NodeError::Setup(format!("-p {key}:={v}: expected a positive number of seconds"))),
+    }
+}
+
+/// A node parameter that counts something (default 0); a bad value is an error naming it.
+pub(super) fn count(params: &[(String, String)], key: &str) -> Result<usize, NodeError> {
+    match params.iter().rev().find(|(k, _)| k == key) {
+        None => Ok(0),
+        Some((_, v)) => v.parse::<usize>().map_err(|_| NodeError::Setup(format!("-p {key}:={v}: expected a count"))),
     }
 }
 
@@ -85,10 +94,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     };
     let out = params.iter().rev().find(|(k, _)| k == "out").map(|(_, v)| PathBuf::from(v));
     // Readers besides the two agents (observers, recorders) to wait for before starting.
-    let observers = match params.iter().rev().find(|(k, _)| k == "observers") {
-        None => 0,
-        Some((_, v)) => v.parse::<usize>().map_err(|_| NodeError::Setup(format!("-p observers:={v}: expected a count")))?,
-    };
+    let observers = count(&params, "observers")?;
     let (_context, mut node) = make_node(args, "maze_world")?;
     let exp = &cfg.experiment;
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
