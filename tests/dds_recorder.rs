@@ -1,6 +1,7 @@
 //! The recorder node over DDS: a recorded session's bag opens in both Python readers and
-//! `analyze` of it equals the world's trials; a recorder killed mid-session leaves a bag whose
-//! metadata and messages up to its last checkpoint can still be read. Isolated namespace only.
+//! `analyze` of it equals the world's trials; a recorder killed mid-session leaves a bag that
+//! every reader opens, with its metadata and every message up to its last checkpoint.
+//! Isolated namespace only.
 
 mod common;
 
@@ -63,7 +64,7 @@ fn a_recorded_session_opens_in_both_readers_and_analyze_equals_the_world() {
 }
 
 #[test]
-fn a_killed_recorder_leaves_a_bag_that_still_opens_up_to_its_last_checkpoint() {
+fn a_killed_recorder_leaves_a_bag_that_opens_in_both_readers_up_to_its_last_checkpoint() {
     let (mut nodes, dir) = session(96, "killed", "30", &["step_period:=0.02"]);
     std::thread::sleep(Duration::from_millis(3000));
     nodes.0[0].kill().expect("kill the recorder");
@@ -76,8 +77,16 @@ fn a_killed_recorder_leaves_a_bag_that_still_opens_up_to_its_last_checkpoint() {
     let checkpointed = meta["rosbag2_bagfile_information"]["message_count"].as_u64().unwrap();
     assert!(checkpointed > 0, "no checkpoint before the kill");
     let v = read(&bag);
-    let stream = &v["mcap_stream"];
+    // The file ends at its last checkpoint with a summary and footer: every reader opens it.
+    for reader in ["rosbags", "mcap", "mcap_stream"] {
+        assert!(v[reader].get("error").is_none(), "{reader}: {}", v[reader]);
+        assert!(v[reader].get("truncated").is_none(), "{reader} found a partial record");
+    }
+    assert_eq!(v["rosbags"], v["mcap"], "the readers disagree");
+    assert_eq!(v["mcap"], v["mcap_stream"], "the seeking and streaming readers disagree");
+    let stream = &v["mcap"];
     let total: u64 = stream["counts"].as_object().unwrap().values().map(|n| n.as_u64().unwrap()).sum();
+    // metadata.yaml is rewritten just after the MCAP at each checkpoint, so it may lag one.
     assert!(total >= checkpointed, "{total} messages readable, {checkpointed} checkpointed");
     let outcomes = stream["outcomes"].as_array().unwrap().len();
     assert!((1..30).contains(&outcomes), "the kill was meant to land mid-session: {outcomes} outcomes");

@@ -2,14 +2,16 @@
 //! with their dependencies, `cdr` messages) and a `metadata.yaml` version 8 with every field
 //! rosbag2 requires (`shared/ROS2_INTEROP.md` §5).
 
+mod mcap_file;
 pub mod offline;
 pub mod read;
+
+use mcap_file::McapFile;
 
 use crate::interface::std_types::TypeName;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -73,6 +75,12 @@ impl BagMessage for crate::interface::std_types::PoseStamped {
     }
 }
 
+/// The MCAP header's library field.
+pub const LIBRARY: &str = concat!("interactive_inference ", env!("CARGO_PKG_VERSION"));
+
+/// Memory held between checkpoints before one is forced (bounds `simulate --bag`'s memory).
+const AUTO_CHECKPOINT_BYTES: usize = 4 << 20;
+
 struct Channel {
     id: u16,
     type_name: String,
@@ -83,7 +91,7 @@ struct Channel {
 pub struct BagWriter {
     dir: PathBuf,
     file: String,
-    writer: mcap::Writer<BufWriter<File>>,
+    writer: McapFile,
     schemas: BTreeMap<String, u16>,
     channels: BTreeMap<String, Channel>,
     sequence: u32,
@@ -103,15 +111,7 @@ impl BagWriter {
         let file = "bag_0.mcap".to_string();
         let path = dir.join(&file);
         let f = File::create(&path).map_err(|e| io(&path, &e))?;
-        let writer = mcap::WriteOptions::new()
-            .profile("ros2")
-            .library(concat!("interactive_inference ", env!("CARGO_PKG_VERSION")))
-            .compression(None)
-            // Unchunked: every record is complete when written, so a killed writer leaves a
-            // file that readers can scan up to its last flush.
-            .use_chunks(false)
-            .create(BufWriter::new(f))
-            .map_err(|e| BagError::Encode(e.to_string()))?;
+        let writer = McapFile::create(f, "ros2", LIBRARY).map_err(|e| io(&path, &e))?;
         Ok(Self {
             dir: dir.to_path_buf(),
             file,
@@ -133,18 +133,12 @@ impl BagWriter {
             let schema_id = match self.schemas.get(&type_name) {
                 Some(&id) => id,
                 None => {
-                    let id = self
-                        .writer
-                        .add_schema(&type_name, "ros2msg", T::schema().as_bytes())
-                        .map_err(|e| BagError::Encode(e.to_string()))?;
+                    let id = self.writer.add_schema(&type_name, "ros2msg", T::schema().as_bytes());
                     self.schemas.insert(type_name.clone(), id);
                     id
                 }
             };
-            let id = self
-                .writer
-                .add_channel(schema_id, topic, "cdr", &BTreeMap::new())
-                .map_err(|e| BagError::Encode(e.to_string()))?;
+            let id = self.writer.add_channel(schema_id, topic, "cdr");
             self.channels.insert(topic.to_string(), Channel { id, type_name: type_name.clone(), count: 0 });
         }
         let Some(channel) = self.channels.get_mut(topic) else {
@@ -152,25 +146,34 @@ impl BagWriter {
         };
         channel.count += 1;
         self.sequence += 1;
-        let header = mcap::records::MessageHeader { channel_id: channel.id, sequence: self.sequence, log_time: t_ns, publish_time: t_ns };
-        self.writer.write_to_known_channel(&header, &data).map_err(|e| BagError::Encode(e.to_string()))?;
+        self.writer.write_message(channel.id, self.sequence, t_ns, t_ns, &data);
         self.first.get_or_insert(t_ns);
         self.last = self.last.max(t_ns);
+        if self.writer.pending_bytes() > AUTO_CHECKPOINT_BYTES {
+            self.checkpoint()?;
+        }
         Ok(())
     }
 
-    /// Makes everything written so far durable: ends the MCAP chunk, flushes the file and
-    /// rewrites `metadata.yaml` with the counts so far. A process killed after this leaves a
-    /// bag that opens and holds every message up to here.
+    /// Bytes written since the last checkpoint (held in memory until then).
+    pub fn pending_bytes(&self) -> usize {
+        self.writer.pending_bytes()
+    }
+
+    /// Puts everything written so far on disk as a complete MCAP (summary and footer
+    /// included) and rewrites `metadata.yaml` with the counts so far. A process killed after
+    /// this leaves a bag that every reader opens, holding every message up to here.
     pub fn checkpoint(&mut self) -> Result<(), BagError> {
-        self.writer.flush().map_err(|e| BagError::Encode(e.to_string()))?;
+        let path = self.dir.join(&self.file);
+        self.writer.checkpoint().map_err(|e| BagError::Io { path, message: e.to_string() })?;
         self.write_metadata()
     }
 
-    /// Finishes the MCAP summary and writes `metadata.yaml`.
+    /// The last checkpoint, synced to the storage device.
     pub fn finish(mut self) -> Result<PathBuf, BagError> {
-        self.writer.finish().map_err(|e| BagError::Encode(e.to_string()))?;
-        self.write_metadata()?;
+        self.checkpoint()?;
+        let path = self.dir.join(&self.file);
+        self.writer.sync().map_err(|e| BagError::Io { path, message: e.to_string() })?;
         Ok(self.dir.clone())
     }
 

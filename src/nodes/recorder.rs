@@ -1,7 +1,8 @@
 //! The recorder node (issue 4): subscribes to every interaction topic and writes a rosbag2 bag
-//! as it goes. After every trial outcome it checkpoints (MCAP chunk flushed, `metadata.yaml`
-//! rewritten), so a recorder killed mid-session leaves a bag with everything up to its last
-//! trial. After the experiment's last trial it finishes the summary and exits.
+//! as it goes. After every trial outcome, and at least every [`CHECKPOINT_PERIOD`] while
+//! messages come, it checkpoints (the MCAP completed with summary and footer,
+//! `metadata.yaml` rewritten), so a recorder killed mid-session leaves a complete bag with
+//! everything up to its last checkpoint. After the experiment's last trial it exits.
 
 use super::world::split_params;
 use super::{latched_qos, make_node, reader_qos, topic, topics};
@@ -15,6 +16,9 @@ use std::time::{Duration, Instant};
 
 /// Node parameters besides the experiment's.
 pub const NODE_PARAMS: [&str; 2] = ["out", "discovery_timeout"];
+
+/// Longest time recorded messages wait in memory before a checkpoint puts them on disk.
+pub const CHECKPOINT_PERIOD: Duration = Duration::from_millis(500);
 
 fn now_ns() -> u64 {
     std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
@@ -93,6 +97,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         }
         log::info!("recording {} ({} trials) into {}", exp.name, expected, out.display());
         let mut seen = 0;
+        let mut last_checkpoint = Instant::now();
         while seen < expected {
             let mut any = !drain(&layout, &full(topics::LAYOUT), &mut bag)?.is_empty();
             any |= !drain(&state, &full(topics::STATE), &mut bag)?.is_empty();
@@ -104,10 +109,11 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                 any |= !drain(sub, &full(name), &mut bag)?.is_empty();
             }
             let outcomes = drain(&outcome, &full(topics::OUTCOME), &mut bag)?;
-            if !outcomes.is_empty() {
-                seen += outcomes.len();
+            seen += outcomes.len();
+            if !outcomes.is_empty() || (bag.pending_bytes() > 0 && last_checkpoint.elapsed() >= CHECKPOINT_PERIOD) {
                 bag.checkpoint().map_err(|e| io(&e))?;
-                any = true;
+                last_checkpoint = Instant::now();
+                any |= !outcomes.is_empty();
             }
             if !any {
                 smol::Timer::after(Duration::from_micros(500)).await;
