@@ -15,7 +15,8 @@
 //! | analyses | [`metrics`], [`summary`], [`analysis`] | none |
 //! | edges | [`config`], [`output`], [`trace`], [`plot`], the CLI binary | files |
 //! | ROS 2 interface (messages, CDR, validation; no DDS) | [`interface`], [`ros_args`] | none |
-//! | ROS 2 nodes over DDS (ros2-client, smol) | [`nodes`], `src/bin/` | DDS |
+//! | rosbag2 bags (MCAP + metadata.yaml; recorded-participant scripts) | [`bag`] | files |
+//! | ROS 2 nodes over DDS (ros2-client, smol): world, agent, recorder, replay | [`nodes`], `src/bin/` | DDS |
 //!
 //! ## Where the paper's equations live
 //!

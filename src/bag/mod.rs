@@ -5,6 +5,7 @@
 mod mcap_file;
 pub mod offline;
 pub mod read;
+pub mod seat_script;
 
 use mcap_file::McapFile;
 

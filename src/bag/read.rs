@@ -1,5 +1,5 @@
-//! Reading a bag back: the trials it holds, as `trials.csv` rows computed by the same metrics as
-//! `simulate` (for `analyze`).
+//! Reading a bag back: its messages in recorded order (for `replay`), and the trials it holds
+//! as `trials.csv` rows computed by the same metrics as `simulate` (for `analyze`).
 
 use super::BagError;
 use crate::config;
@@ -26,8 +26,34 @@ fn io(path: &Path, e: &dyn std::fmt::Display) -> BagError {
     BagError::Io { path: path.to_path_buf(), message: e.to_string() }
 }
 
-/// Reads a bag directory written by `simulate --bag` (or a recorder of the same topics).
-pub fn read_bag(dir: &Path) -> Result<BagContents, BagError> {
+/// One recorded message, still serialised (CDR).
+#[derive(Debug, Clone)]
+pub struct RawMessage {
+    /// Topic, as recorded (absolute).
+    pub topic: String,
+    /// ROS type, e.g. `interactive_inference_msgs/msg/WorldState`.
+    pub type_name: String,
+    /// Log (receive) time in ns.
+    pub log_time: u64,
+    /// CDR bytes with their encapsulation header.
+    pub data: Vec<u8>,
+}
+
+/// A bag's experiment and messages.
+pub struct RecordedBag {
+    /// The experiment, from `custom_data.config` of `metadata.yaml`.
+    pub experiment: Experiment,
+    /// The raw parameters it was validated from.
+    pub raw: config::RawParams,
+    /// Every complete message, in file order (which is recording order).
+    pub messages: Vec<RawMessage>,
+    /// A record could not be read (e.g. the partial tail of a killed writer); the messages
+    /// before it are kept.
+    pub truncated: bool,
+}
+
+/// Reads the metadata and every message of a bag directory.
+pub fn read_messages(dir: &Path) -> Result<RecordedBag, BagError> {
     let meta_path = dir.join("metadata.yaml");
     let meta_text = std::fs::read_to_string(&meta_path).map_err(|e| io(&meta_path, &e))?;
     let meta: serde_yaml::Value = serde_yaml::from_str(&meta_text).map_err(|e| io(&meta_path, &e))?;
@@ -41,52 +67,67 @@ pub fn read_bag(dir: &Path) -> Result<BagContents, BagError> {
         .as_sequence()
         .map(|v| v.iter().filter_map(|f| f.as_str().map(str::to_string)).collect())
         .unwrap_or_default();
-    let n_cells = experiment.maze.grid.n_cells();
-    let mut diags = Diagnostics::new(&experiment);
-    let mut paths: BTreeMap<(u32, u32), [Vec<Cell>; 2]> = BTreeMap::new();
-    let mut played = Vec::new();
-    let mut rejected = 0;
+    if files.is_empty() {
+        return Err(io(&meta_path, &"relative_file_paths lists no file"));
+    }
+    let mut messages = Vec::new();
+    let mut truncated = false;
     for file in files {
         let path = dir.join(&file);
         let bytes = std::fs::read(&path).map_err(|e| io(&path, &e))?;
         let stream = mcap::MessageStream::new(&bytes).map_err(|e| io(&path, &e))?;
         for message in stream {
             let Ok(m) = message else {
-                rejected += 1;
-                break; // a truncated tail (e.g. a killed recorder): keep what was read
+                truncated = true;
+                break; // a partial tail: keep what was read
             };
-            let topic = m.channel.topic.as_str();
-            if topic.ends_with("/world/state") {
-                match decode::<WorldState>(&m.data) {
-                    Ok(s) if s.cells.len() == 2 && s.cells.iter().all(|&c| c >= 1 && usize::from(c) <= n_cells) => {
-                        let p = paths.entry((s.run, s.trial)).or_default();
-                        for (i, &c) in s.cells.iter().enumerate() {
-                            p[i].push(Cell::from_index(usize::from(c) - 1));
-                        }
+            let type_name = m.channel.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default();
+            messages.push(RawMessage { topic: m.channel.topic.clone(), type_name, log_time: m.log_time, data: m.data.into_owned() });
+        }
+    }
+    Ok(RecordedBag { experiment, raw, messages, truncated })
+}
+
+/// Reads a bag directory written by `simulate --bag` (or a recorder of the same topics).
+pub fn read_bag(dir: &Path) -> Result<BagContents, BagError> {
+    let RecordedBag { experiment, messages, truncated, .. } = read_messages(dir)?;
+    let n_cells = experiment.maze.grid.n_cells();
+    let mut diags = Diagnostics::new(&experiment);
+    let mut paths: BTreeMap<(u32, u32), [Vec<Cell>; 2]> = BTreeMap::new();
+    let mut played = Vec::new();
+    let mut rejected = usize::from(truncated);
+    for m in &messages {
+        let topic = m.topic.as_str();
+        if topic.ends_with("/world/state") {
+            match decode::<WorldState>(&m.data) {
+                Ok(s) if s.cells.len() == 2 && s.cells.iter().all(|&c| c >= 1 && usize::from(c) <= n_cells) => {
+                    let p = paths.entry((s.run, s.trial)).or_default();
+                    for (i, &c) in s.cells.iter().enumerate() {
+                        p[i].push(Cell::from_index(usize::from(c) - 1));
                     }
-                    _ => rejected += 1,
                 }
-            } else if topic.ends_with("/world/outcome") {
-                match decode::<TrialOutcome>(&m.data) {
-                    Ok(o) if o.final_cells.len() == 2 && o.final_cells.iter().all(|&c| c >= 1 && usize::from(c) <= n_cells) => {
-                        let mut p = paths.remove(&(o.run, o.trial)).unwrap_or_default();
-                        for (i, &c) in o.final_cells.iter().enumerate() {
-                            p[i].push(Cell::from_index(usize::from(c) - 1));
-                        }
-                        let outcome = match o.outcome.as_str() {
-                            "red" => "red",
-                            "blue" => "blue",
-                            _ => "fail",
-                        };
-                        played.push(PlayedTrial { run: o.run, trial: o.trial, outcome, t_end: o.steps as usize, paths: p, reason: o.reason });
+                _ => rejected += 1,
+            }
+        } else if topic.ends_with("/world/outcome") {
+            match decode::<TrialOutcome>(&m.data) {
+                Ok(o) if o.final_cells.len() == 2 && o.final_cells.iter().all(|&c| c >= 1 && usize::from(c) <= n_cells) => {
+                    let mut p = paths.remove(&(o.run, o.trial)).unwrap_or_default();
+                    for (i, &c) in o.final_cells.iter().enumerate() {
+                        p[i].push(Cell::from_index(usize::from(c) - 1));
                     }
-                    _ => rejected += 1,
+                    let outcome = match o.outcome.as_str() {
+                        "red" => "red",
+                        "blue" => "blue",
+                        _ => "fail",
+                    };
+                    played.push(PlayedTrial { run: o.run, trial: o.trial, outcome, t_end: o.steps as usize, paths: p, reason: o.reason });
                 }
-            } else if let Some(seat) = Seat::BOTH.iter().position(|s| topic.ends_with(&format!("/agents/{}/diagnostics", s.name()))) {
-                match decode::<AgentDiagnostics>(&m.data) {
-                    Ok(d) => diags.add(seat, &d),
-                    Err(_) => rejected += 1,
-                }
+                _ => rejected += 1,
+            }
+        } else if let Some(seat) = Seat::BOTH.iter().position(|s| topic.ends_with(&format!("/agents/{}/diagnostics", s.name()))) {
+            match decode::<AgentDiagnostics>(&m.data) {
+                Ok(d) => diags.add(seat, &d),
+                Err(_) => rejected += 1,
             }
         }
     }

@@ -3,6 +3,7 @@
 mod analyze;
 mod plot_cmd;
 mod policy_values;
+mod replay;
 mod replay_trace;
 mod simulate;
 mod summarize;
@@ -39,6 +40,9 @@ enum Command {
     Plot(plot_cmd::Args),
     /// The per-trial metrics of a bag (as `summarize` computes them for `simulate`).
     Analyze(analyze::Args),
+    /// Replay a bag: republish its topics at the recorded timing (`--speed`, `--topics`), or
+    /// play one recorded participant's actions into a live world (`--seat`).
+    Replay(replay::Args),
     /// Record the interaction topics of a live run into a bag (the recorder node):
     /// `record --ros-args --params-file FILE -p out:=DIR`.
     Record {
@@ -57,6 +61,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::ReplayTrace { file } => replay_trace::run(&file),
         Command::Plot(a) => plot_cmd::run(a),
         Command::Analyze(a) => analyze::run(a),
+        Command::Replay(a) => replay::run(a),
         Command::Record { args } => {
             let parsed = interactive_inference::ros_args::parse(args).map_err(anyhow::Error::msg)?;
             interactive_inference::nodes::recorder::run(&parsed)?;

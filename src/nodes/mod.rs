@@ -4,6 +4,7 @@
 
 pub mod agent;
 pub mod recorder;
+pub mod replay;
 pub mod rosout;
 pub mod world;
 
