@@ -5,23 +5,12 @@
 
 mod common;
 
-use common::dds::{assert_isolated, finish, node, python, root, Killer};
-use std::process::Command;
+use common::dds::{analyze_bag, assert_isolated, finish, node, read_bag, root, Killer};
 use std::time::Duration;
 
 const LOG: &str = "warn,rustdds=error,ros2_client=off";
 
-fn read(bag: &std::path::Path) -> serde_json::Value {
-    let out = Command::new(python()).arg(root().join("tests/peers/read_bag.py")).arg(bag).arg(root().join("msg")).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    serde_json::from_slice(&out.stdout).expect("reader JSON")
-}
 
-fn analyze(bag: &std::path::Path, out: &std::path::Path) -> String {
-    let a = Command::new(env!("CARGO_BIN_EXE_interactive_inference")).env("RUST_LOG", "warn").arg("analyze").arg(bag).arg("--out").arg(out).output().unwrap();
-    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
-    std::fs::read_to_string(out.join("trials.csv")).unwrap()
-}
 
 fn session(domain: u16, tag: &str, trials: &str, world_extra: &[&str]) -> (Killer, std::path::PathBuf) {
     assert_isolated();
@@ -49,7 +38,7 @@ fn a_recorded_session_opens_in_both_readers_and_analyze_equals_the_world() {
         finish(n, Duration::from_secs(90));
     }
     let bag = dir.join("bag");
-    let v = read(&bag);
+    let v = read_bag(&bag);
     assert!(v["rosbags"].get("error").is_none(), "rosbags: {}", v["rosbags"]);
     assert_eq!(v["rosbags"], v["mcap"], "the readers disagree");
     assert_eq!(v["mcap"]["counts"], v["mcap_stream"]["counts"]);
@@ -60,7 +49,7 @@ fn a_recorded_session_opens_in_both_readers_and_analyze_equals_the_world() {
     assert_eq!(c["/agents/action"], 2 * steps);
     assert_eq!(c["/agents/white/pose"], steps);
     assert_eq!(c["/world/outcome"], 6);
-    assert_eq!(analyze(&bag, &dir.join("analysis")), world, "analyze of the recorded bag differs from the world's trials");
+    assert_eq!(analyze_bag(&bag, &dir.join("analysis")), world, "analyze of the recorded bag differs from the world's trials");
 }
 
 #[test]
@@ -76,7 +65,7 @@ fn a_killed_recorder_leaves_a_bag_that_opens_in_both_readers_up_to_its_last_chec
     let meta: serde_yaml::Value = serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
     let checkpointed = meta["rosbag2_bagfile_information"]["message_count"].as_u64().unwrap();
     assert!(checkpointed > 0, "no checkpoint before the kill");
-    let v = read(&bag);
+    let v = read_bag(&bag);
     // The file ends at its last checkpoint with a summary and footer: every reader opens it.
     for reader in ["rosbags", "mcap", "mcap_stream"] {
         assert!(v[reader].get("error").is_none(), "{reader}: {}", v[reader]);
@@ -91,7 +80,7 @@ fn a_killed_recorder_leaves_a_bag_that_opens_in_both_readers_up_to_its_last_chec
     let outcomes = stream["outcomes"].as_array().unwrap().len();
     assert!((1..30).contains(&outcomes), "the kill was meant to land mid-session: {outcomes} outcomes");
     // What was recorded is the world's run, trial for trial.
-    let analyzed = analyze(&bag, &dir.join("analysis"));
+    let analyzed = analyze_bag(&bag, &dir.join("analysis"));
     let world = std::fs::read_to_string(dir.join("world/trials.csv")).unwrap();
     let rows: Vec<&str> = analyzed.lines().collect();
     assert!(rows.len() > 1);

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::dds::{assert_isolated, finish, node, python, root, wait_for, Killer};
+use common::dds::{analyze_bag, assert_isolated, finish, node, read_bag, root, wait_for, Killer};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
@@ -68,9 +68,7 @@ fn world_and_grey_columns(csv: &str) -> Vec<Vec<String>> {
 }
 
 fn read(bag: &Path) -> serde_json::Value {
-    let out = Command::new(python()).arg(root().join("tests/peers/read_bag.py")).arg(bag).arg(root().join("msg")).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let mut v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("reader JSON");
+    let mut v = read_bag(bag);
     // The recorder drains topic by topic, so messages of different topics may interleave
     // differently from the original: compare the per-topic lists as sets where they mix seats.
     for reader in ["rosbags", "mcap"] {
@@ -81,11 +79,6 @@ fn read(bag: &Path) -> serde_json::Value {
     v
 }
 
-fn analyze(bag: &Path, out: &Path) -> String {
-    let a = Command::new(env!("CARGO_BIN_EXE_interactive_inference")).env("RUST_LOG", "warn").arg("analyze").arg(bag).arg("--out").arg(out).output().unwrap();
-    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
-    std::fs::read_to_string(out.join("trials.csv")).unwrap()
-}
 
 fn duration_ns(bag: &Path) -> u64 {
     let meta: serde_yaml::Value = serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
@@ -119,7 +112,7 @@ fn a_recorded_leader_replayed_against_the_same_live_follower_reproduces_the_sess
     let steps: usize = recorded.lines().skip(1).map(|l| l.split(',').nth(3).unwrap().parse::<usize>().unwrap()).sum();
     assert_eq!(said.trim(), format!("white: played {steps} recorded actions and 0 waits over 6 trials"));
     // The session with the replayed participant, recorded: analyze equals the world.
-    assert_eq!(analyze(&dir.join("live_bag"), &dir.join("analysis")), live);
+    assert_eq!(analyze_bag(&dir.join("live_bag"), &dir.join("analysis")), live);
 }
 
 #[test]
@@ -174,7 +167,7 @@ fn a_republished_bag_rerecorded_is_the_same_bag_at_the_recorded_pace() {
     assert_eq!(a["rosbags"], b["rosbags"], "the re-recorded bag holds other messages");
     let total: u64 = a["rosbags"]["counts"].as_object().unwrap().values().map(|n| n.as_u64().unwrap()).sum();
     assert_eq!(said.trim(), format!("published {total} messages (0 skipped)"));
-    assert_eq!(analyze(&again, &dir.join("a2")), analyze(&bag, &dir.join("a1")));
+    assert_eq!(analyze_bag(&again, &dir.join("a2")), analyze_bag(&bag, &dir.join("a1")));
     // The simulated clock spaces steps 10 ms apart; at speed 2 the replay takes half as long
     // (never less; scheduling can only add delay).
     let (original, replayed) = (duration_ns(&bag) as f64, duration_ns(&again) as f64);

@@ -3,7 +3,7 @@
 //! applies the between-trial update. It draws only from its own stream (decision 0002).
 
 use super::world::split_params;
-use super::{default_qos, make_node, now_stamp, topic, topics};
+use super::{make_node, now_stamp, publisher, subscription, topics, TopicQos};
 use crate::dyad::agent_runtime::{AgentRuntime, PartnerView, StepRecord};
 use crate::dyad::agent_session::{is_rebuild_trial, AgentSession};
 use crate::dyad::draws::{categorical, stream};
@@ -89,19 +89,11 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let observers = super::world::count(&params, "observers")?;
     let (_context, mut node) = make_node(args, &format!("{}_agent", seat.name()))?;
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
-    let state_sub = node
-        .create_subscription::<WorldState>(&topic::<WorldState>(&node, args, topics::STATE, &default_qos())?, Some(super::reader_qos()))
-        .map_err(|e| io(&e))?;
-    let outcome_sub = node
-        .create_subscription::<TrialOutcome>(&topic::<TrialOutcome>(&node, args, topics::OUTCOME, &default_qos())?, Some(super::reader_qos()))
-        .map_err(|e| io(&e))?;
-    let action_pub = node
-        .create_publisher::<AgentAction>(&topic::<AgentAction>(&node, args, topics::ACTION, &default_qos())?, None)
-        .map_err(|e| io(&e))?;
+    let state_sub = subscription::<WorldState>(&mut node, args, topics::STATE, TopicQos::Default)?;
+    let outcome_sub = subscription::<TrialOutcome>(&mut node, args, topics::OUTCOME, TopicQos::Default)?;
+    let action_pub = publisher::<AgentAction>(&mut node, args, topics::ACTION, TopicQos::Default)?;
     let diag_topic = topics::diagnostics(seat.name());
-    let diag_pub = node
-        .create_publisher::<AgentDiagnostics>(&topic::<AgentDiagnostics>(&node, args, &diag_topic, &default_qos())?, None)
-        .map_err(|e| io(&e))?;
+    let diag_pub = publisher::<AgentDiagnostics>(&mut node, args, &diag_topic, TopicQos::Default)?;
     let executor = smol::Executor::new();
     executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
     let receding = exp.variant.policy_filter == crate::engine::PolicyFilter::RecedingHorizon;

@@ -94,6 +94,35 @@ pub fn topic<T: TypeName>(node: &Node, args: &RosArgs, topic: &str, qos: &QosPro
         .map_err(|e| NodeError::Setup(format!("topic {target}: {e}")))
 }
 
+/// How a topic is offered and read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TopicQos {
+    /// rclpy's default (volatile); our readers keep a deep history ([`reader_qos`]).
+    Default,
+    /// Transient-local: late joiners get the last samples ([`latched_qos`]).
+    Latched,
+}
+
+/// A publisher of `T` on `name` (remapped, relative to the namespace).
+pub fn publisher<T: TypeName + serde::Serialize>(node: &mut Node, args: &RosArgs, name: &str, qos: TopicQos) -> Result<ros2_client::Publisher<T>, NodeError> {
+    let offered = match qos {
+        TopicQos::Default => default_qos(),
+        TopicQos::Latched => latched_qos(),
+    };
+    let t = topic::<T>(node, args, name, &offered)?;
+    node.create_publisher::<T>(&t, None).map_err(|e| NodeError::Io(format!("publisher on {name}: {e}")))
+}
+
+/// A subscription to `T` on `name` (remapped, relative to the namespace).
+pub fn subscription<T: TypeName + serde::de::DeserializeOwned + 'static>(node: &mut Node, args: &RosArgs, name: &str, qos: TopicQos) -> Result<ros2_client::Subscription<T>, NodeError> {
+    let (offered, reader) = match qos {
+        TopicQos::Default => (default_qos(), reader_qos()),
+        TopicQos::Latched => (latched_qos(), latched_qos()),
+    };
+    let t = topic::<T>(node, args, name, &offered)?;
+    node.create_subscription::<T>(&t, Some(reader)).map_err(|e| NodeError::Io(format!("subscription to {name}: {e}")))
+}
+
 /// Nanoseconds since the Unix epoch, for stamps.
 pub fn now_stamp() -> crate::interface::Time {
     let ns = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64);

@@ -5,7 +5,7 @@
 //! everything up to its last checkpoint. After the experiment's last trial it exits.
 
 use super::world::split_params;
-use super::{latched_qos, make_node, reader_qos, topic, topics};
+use super::{make_node, subscription, topics, TopicQos};
 use crate::bag::{BagMessage, BagWriter};
 use crate::error::NodeError;
 use crate::interface::{AgentAction, AgentDiagnostics, MazeLayout, TrialOutcome, WorldState};
@@ -52,27 +52,19 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let (_context, mut node) = make_node(args, "recorder")?;
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
     let full = |t: &str| format!("/{t}");
-    let layout = node
-        .create_subscription::<MazeLayout>(&topic::<MazeLayout>(&node, args, topics::LAYOUT, &latched_qos())?, Some(latched_qos().history(ros2_client::qos::History::KeepLast { depth: 10 })))
-        .map_err(|e| io(&e))?;
-    let state = node.create_subscription::<WorldState>(&topic::<WorldState>(&node, args, topics::STATE, &super::default_qos())?, Some(reader_qos())).map_err(|e| io(&e))?;
-    let action = node.create_subscription::<AgentAction>(&topic::<AgentAction>(&node, args, topics::ACTION, &super::default_qos())?, Some(reader_qos())).map_err(|e| io(&e))?;
-    let outcome = node.create_subscription::<TrialOutcome>(&topic::<TrialOutcome>(&node, args, topics::OUTCOME, &super::default_qos())?, Some(reader_qos())).map_err(|e| io(&e))?;
+    let layout = subscription::<MazeLayout>(&mut node, args, topics::LAYOUT, TopicQos::Latched)?;
+    let state = subscription::<WorldState>(&mut node, args, topics::STATE, TopicQos::Default)?;
+    let action = subscription::<AgentAction>(&mut node, args, topics::ACTION, TopicQos::Default)?;
+    let outcome = subscription::<TrialOutcome>(&mut node, args, topics::OUTCOME, TopicQos::Default)?;
     let pose_names: Vec<String> = ["white", "grey"].iter().map(|s| topics::pose(s)).collect();
     let poses = pose_names
         .iter()
-        .map(|n| {
-            let t = topic::<crate::interface::std_types::PoseStamped>(&node, args, n, &super::default_qos())?;
-            node.create_subscription::<crate::interface::std_types::PoseStamped>(&t, Some(reader_qos())).map_err(|e| io(&e))
-        })
+        .map(|n| subscription::<crate::interface::std_types::PoseStamped>(&mut node, args, n, TopicQos::Default))
         .collect::<Result<Vec<_>, NodeError>>()?;
     let diag_names: Vec<String> = ["white", "grey"].iter().map(|s| topics::diagnostics(s)).collect();
     let diags = diag_names
         .iter()
-        .map(|n| {
-            let t = topic::<AgentDiagnostics>(&node, args, n, &super::default_qos())?;
-            node.create_subscription::<AgentDiagnostics>(&t, Some(reader_qos())).map_err(|e| io(&e))
-        })
+        .map(|n| subscription::<AgentDiagnostics>(&mut node, args, n, TopicQos::Default))
         .collect::<Result<Vec<_>, NodeError>>()?;
     let mut custom = BTreeMap::new();
     custom.insert("experiment".to_string(), exp.name.clone());

@@ -6,7 +6,7 @@
 //!   node answers each `WorldState` with the recorded action of the same run, trial and step
 //!   (a wait where none was recorded), so a recorded partner plays against new agents.
 
-use super::{default_qos, latched_qos, make_node, now_stamp, topic, topics};
+use super::{default_qos, latched_qos, make_node, now_stamp, publisher, subscription, topic, topics, TopicQos};
 use crate::bag::read::{read_messages, RawMessage};
 use crate::bag::seat_script::SeatScript;
 use crate::config::{self, RawParams};
@@ -213,18 +213,10 @@ fn play_seat(script: &SeatScript, recorded: &RawParams, opts: &ReplayOptions, ar
     let seat = script.seat();
     let (_context, mut node) = make_node(args, &format!("{}_replay", seat.name()))?;
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
-    let state_sub = node
-        .create_subscription::<WorldState>(&topic::<WorldState>(&node, args, topics::STATE, &default_qos())?, Some(super::reader_qos()))
-        .map_err(|e| io(&e))?;
-    let outcome_sub = node
-        .create_subscription::<TrialOutcome>(&topic::<TrialOutcome>(&node, args, topics::OUTCOME, &default_qos())?, Some(super::reader_qos()))
-        .map_err(|e| io(&e))?;
-    let params_sub = node
-        .create_subscription::<StdString>(&topic::<StdString>(&node, args, topics::PARAMETERS, &latched_qos())?, Some(latched_qos()))
-        .map_err(|e| io(&e))?;
-    let action_pub = node
-        .create_publisher::<AgentAction>(&topic::<AgentAction>(&node, args, topics::ACTION, &default_qos())?, None)
-        .map_err(|e| io(&e))?;
+    let state_sub = subscription::<WorldState>(&mut node, args, topics::STATE, TopicQos::Default)?;
+    let outcome_sub = subscription::<TrialOutcome>(&mut node, args, topics::OUTCOME, TopicQos::Default)?;
+    let params_sub = subscription::<StdString>(&mut node, args, topics::PARAMETERS, TopicQos::Latched)?;
+    let action_pub = publisher::<AgentAction>(&mut node, args, topics::ACTION, TopicQos::Default)?;
     let executor = smol::Executor::new();
     executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
     let mut report = ReplayReport::default();

@@ -3,7 +3,7 @@
 //! `AgentAction` per seat, apply the moves, repeat; publish `TrialOutcome` after each trial.
 //! Writes the world's columns of `trials.csv` to `out` when given.
 
-use super::{default_qos, latched_qos, make_node, now_stamp, topic, topics};
+use super::{make_node, now_stamp, publisher, subscription, topics, TopicQos};
 use crate::dyad::draws::{categorical, stream};
 use crate::dyad::world::World;
 use crate::dyad::{DrawSource, Experiment};
@@ -98,37 +98,19 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let (_context, mut node) = make_node(args, "maze_world")?;
     let exp = &cfg.experiment;
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
-    let layout_pub = node
-        .create_publisher::<MazeLayout>(&topic::<MazeLayout>(&node, args, topics::LAYOUT, &latched_qos())?, None)
-        .map_err(|e| io(&e))?;
-    let state_pub = node
-        .create_publisher::<WorldState>(&topic::<WorldState>(&node, args, topics::STATE, &default_qos())?, None)
-        .map_err(|e| io(&e))?;
-    let outcome_pub = node
-        .create_publisher::<TrialOutcome>(&topic::<TrialOutcome>(&node, args, topics::OUTCOME, &default_qos())?, None)
-        .map_err(|e| io(&e))?;
-    let markers_pub = node
-        .create_publisher::<MarkerArray>(&topic::<MarkerArray>(&node, args, topics::MARKERS, &latched_qos())?, None)
-        .map_err(|e| io(&e))?;
-    let params_pub = node
-        .create_publisher::<StdString>(&topic::<StdString>(&node, args, topics::PARAMETERS, &latched_qos())?, None)
-        .map_err(|e| io(&e))?;
+    let layout_pub = publisher::<MazeLayout>(&mut node, args, topics::LAYOUT, TopicQos::Latched)?;
+    let state_pub = publisher::<WorldState>(&mut node, args, topics::STATE, TopicQos::Default)?;
+    let outcome_pub = publisher::<TrialOutcome>(&mut node, args, topics::OUTCOME, TopicQos::Default)?;
+    let markers_pub = publisher::<MarkerArray>(&mut node, args, topics::MARKERS, TopicQos::Latched)?;
+    let params_pub = publisher::<StdString>(&mut node, args, topics::PARAMETERS, TopicQos::Latched)?;
     let pose_pubs = Seat::BOTH
         .iter()
-        .map(|s| {
-            let t = topic::<PoseStamped>(&node, args, &topics::pose(s.name()), &default_qos())?;
-            node.create_publisher::<PoseStamped>(&t, None).map_err(|e| io(&e))
-        })
+        .map(|s| publisher::<PoseStamped>(&mut node, args, &topics::pose(s.name()), TopicQos::Default))
         .collect::<Result<Vec<_>, NodeError>>()?;
-    let action_sub = node
-        .create_subscription::<AgentAction>(&topic::<AgentAction>(&node, args, topics::ACTION, &default_qos())?, Some(super::reader_qos()))
-        .map_err(|e| io(&e))?;
+    let action_sub = subscription::<AgentAction>(&mut node, args, topics::ACTION, TopicQos::Default)?;
     let diag_subs = Seat::BOTH
         .iter()
-        .map(|s| {
-            let t = topic::<AgentDiagnostics>(&node, args, &topics::diagnostics(s.name()), &default_qos())?;
-            node.create_subscription::<AgentDiagnostics>(&t, Some(super::reader_qos())).map_err(|e| io(&e))
-        })
+        .map(|s| subscription::<AgentDiagnostics>(&mut node, args, &topics::diagnostics(s.name()), TopicQos::Default))
         .collect::<Result<Vec<_>, NodeError>>()?;
     let executor = smol::Executor::new();
     executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
