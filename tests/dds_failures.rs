@@ -104,3 +104,30 @@ fn a_late_joiner_gets_the_latched_layout_and_the_rest_of_the_run() {
         assert!(wait(n, Duration::from_secs(60)).success());
     }
 }
+
+#[test]
+fn an_interrupted_world_writes_the_trials_it_completed() {
+    assert_isolated();
+    let domain = 103;
+    let out = std::env::temp_dir().join(format!("ii-int-world-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let p = |s: &str| s.to_string();
+    let mut nodes = Killer(vec![
+        node(env!("CARGO_BIN_EXE_agent_node"), domain, &[p("runs:=1"), p("trials:=30"), p("seat:=white")]),
+        node(env!("CARGO_BIN_EXE_agent_node"), domain, &[p("runs:=1"), p("trials:=30"), p("seat:=grey")]),
+        node(env!("CARGO_BIN_EXE_world_node"), domain, &[p("runs:=1"), p("trials:=30"), p("step_period:=0.02"), format!("out:={}", out.join("world").display())]),
+    ]);
+    wait_until_started(&mut nodes.0[2]);
+    std::thread::sleep(Duration::from_millis(1500));
+    let pid = nodes.0[2].id().to_string();
+    assert!(Command::new("kill").args(["-INT", &pid]).status().unwrap().success());
+    let status = wait(&mut nodes.0[2], Duration::from_secs(15));
+    assert!(status.success(), "an interrupted world exits cleanly: {status}");
+    let played = std::fs::read_to_string(out.join("world/trials.csv")).expect("trials.csv of the completed trials");
+    let rows = played.lines().count() - 1;
+    assert!((1..30).contains(&rows), "the signal was meant to land mid-session: {rows} trials");
+    // The trials it kept are the run's trials, byte for byte.
+    let offline = common::dds::offline_trials(&root().join("config/sim2_leader_red.yaml"), "1", "30", &out.join("offline"));
+    let expected: Vec<&str> = offline.lines().take(rows + 1).collect();
+    assert_eq!(played.lines().collect::<Vec<_>>(), expected);
+}

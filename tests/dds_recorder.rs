@@ -88,3 +88,33 @@ fn a_killed_recorder_leaves_a_bag_that_opens_in_both_readers_up_to_its_last_chec
         assert_eq!(a, &w);
     }
 }
+
+#[test]
+fn an_interrupted_recorder_finishes_its_bag_with_everything_it_received() {
+    let (mut nodes, dir) = session(102, "interrupted", "30", &["step_period:=0.02"]);
+    std::thread::sleep(Duration::from_millis(2500));
+    let pid = nodes.0[0].id().to_string();
+    assert!(std::process::Command::new("kill").args(["-INT", &pid]).status().unwrap().success());
+    // Ctrl-C is a clean stop: exit 0, bag finished.
+    finish(&mut nodes.0[0], Duration::from_secs(10));
+    for n in nodes.0.iter_mut().skip(1) {
+        finish(n, Duration::from_secs(90));
+    }
+    let bag = dir.join("bag");
+    let v = read_bag(&bag);
+    for reader in ["rosbags", "mcap", "mcap_stream"] {
+        assert!(v[reader].get("error").is_none(), "{reader}: {}", v[reader]);
+    }
+    assert_eq!(v["rosbags"], v["mcap"]);
+    let outcomes = v["mcap"]["outcomes"].as_array().unwrap().len();
+    assert!((1..30).contains(&outcomes), "the signal was meant to land mid-session: {outcomes} outcomes");
+    // The metadata was written after the last message: it counts every message in the file.
+    let meta: serde_yaml::Value = serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
+    let total: u64 = v["mcap"]["counts"].as_object().unwrap().values().map(|n| n.as_u64().unwrap()).sum();
+    assert_eq!(meta["rosbag2_bagfile_information"]["message_count"].as_u64(), Some(total));
+    let analyzed = analyze_bag(&bag, &dir.join("analysis"));
+    let world = std::fs::read_to_string(dir.join("world/trials.csv")).unwrap();
+    for (a, w) in analyzed.lines().zip(world.lines()) {
+        assert_eq!(a, w);
+    }
+}

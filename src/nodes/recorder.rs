@@ -2,7 +2,8 @@
 //! as it goes. After every trial outcome, and at least every [`CHECKPOINT_PERIOD`] while
 //! messages come, it checkpoints (the MCAP completed with summary and footer,
 //! `metadata.yaml` rewritten), so a recorder killed mid-session leaves a complete bag with
-//! everything up to its last checkpoint. After the experiment's last trial it exits.
+//! everything up to its last checkpoint. After the experiment's last trial, or on SIGINT
+//! (Ctrl-C) or SIGTERM, it takes what is pending, finishes the bag and exits 0.
 
 use super::world::split_params;
 use super::{make_node, subscription, topics, TopicQos};
@@ -10,6 +11,8 @@ use crate::bag::{BagMessage, BagWriter};
 use crate::error::NodeError;
 use crate::interface::{AgentAction, AgentDiagnostics, MazeLayout, TrialOutcome, WorldState};
 use crate::ros_args::RosArgs;
+use async_signal::{Signal, Signals};
+use futures::{FutureExt as _, StreamExt as _};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -19,6 +22,11 @@ pub const NODE_PARAMS: [&str; 2] = ["out", "discovery_timeout"];
 
 /// Longest time recorded messages wait in memory before a checkpoint puts them on disk.
 pub const CHECKPOINT_PERIOD: Duration = Duration::from_millis(500);
+
+/// A SIGINT or SIGTERM received since the last look, if any.
+fn stop_signal(signals: &mut Signals) -> Option<&'static str> {
+    signals.next().now_or_never().flatten().and_then(Result::ok).map(|s| if s == Signal::Int { "SIGINT" } else { "SIGTERM" })
+}
 
 fn now_ns() -> u64 {
     std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
@@ -76,36 +84,51 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     custom.insert("source".to_string(), "recorded over DDS".to_string());
     let mut bag = BagWriter::create(&out, custom).map_err(|e| io(&e))?;
     bag.checkpoint().map_err(|e| io(&e))?;
+    // SIGINT (Ctrl-C) and SIGTERM end the recording cleanly, with nothing received lost.
+    let mut signals = Signals::new([Signal::Int, Signal::Term]).map_err(|e| io(&e))?;
     let executor = smol::Executor::new();
     executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
     let expected = cfg.raw.runs * exp.trials;
     smol::block_on(executor.run(async {
         let deadline = Instant::now() + discovery;
         while state.get_publisher_count(&node) < 1 {
+            if let Some(sig) = stop_signal(&mut signals) {
+                log::warn!("{sig} before any world appeared: finishing an empty bag");
+                return Ok(());
+            }
             if Instant::now() > deadline {
                 return Err(NodeError::Timeout(format!("no world publishing within {discovery:?}")));
             }
             smol::Timer::after(Duration::from_millis(10)).await;
         }
         log::info!("recording {} ({} trials) into {}", exp.name, expected, out.display());
+        // Takes everything pending from every topic: (anything taken, outcomes taken).
+        let drain_all = |bag: &mut BagWriter| -> Result<(bool, usize), NodeError> {
+            let mut any = !drain(&layout, &full(topics::LAYOUT), bag)?.is_empty();
+            any |= !drain(&state, &full(topics::STATE), bag)?.is_empty();
+            any |= !drain(&action, &full(topics::ACTION), bag)?.is_empty();
+            for (sub, name) in diags.iter().zip(&diag_names) {
+                any |= !drain(sub, &full(name), bag)?.is_empty();
+            }
+            for (sub, name) in poses.iter().zip(&pose_names) {
+                any |= !drain(sub, &full(name), bag)?.is_empty();
+            }
+            let outcomes = drain(&outcome, &full(topics::OUTCOME), bag)?.len();
+            Ok((any || outcomes > 0, outcomes))
+        };
         let mut seen = 0;
         let mut last_checkpoint = Instant::now();
         while seen < expected {
-            let mut any = !drain(&layout, &full(topics::LAYOUT), &mut bag)?.is_empty();
-            any |= !drain(&state, &full(topics::STATE), &mut bag)?.is_empty();
-            any |= !drain(&action, &full(topics::ACTION), &mut bag)?.is_empty();
-            for (sub, name) in diags.iter().zip(&diag_names) {
-                any |= !drain(sub, &full(name), &mut bag)?.is_empty();
+            if let Some(sig) = stop_signal(&mut signals) {
+                drain_all(&mut bag)?;
+                log::warn!("{sig} after {seen} of {expected} trials: finishing the bag with everything received");
+                return Ok(());
             }
-            for (sub, name) in poses.iter().zip(&pose_names) {
-                any |= !drain(sub, &full(name), &mut bag)?.is_empty();
-            }
-            let outcomes = drain(&outcome, &full(topics::OUTCOME), &mut bag)?;
-            seen += outcomes.len();
-            if !outcomes.is_empty() || (bag.pending_bytes() > 0 && last_checkpoint.elapsed() >= CHECKPOINT_PERIOD) {
+            let (any, outcomes) = drain_all(&mut bag)?;
+            seen += outcomes;
+            if outcomes > 0 || (bag.pending_bytes() > 0 && last_checkpoint.elapsed() >= CHECKPOINT_PERIOD) {
                 bag.checkpoint().map_err(|e| io(&e))?;
                 last_checkpoint = Instant::now();
-                any |= !outcomes.is_empty();
             }
             if !any {
                 smol::Timer::after(Duration::from_micros(500)).await;

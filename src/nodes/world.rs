@@ -1,7 +1,8 @@
 //! The maze-world node: authoritative positions and own-position observations, the trial and
 //! step clock, outcomes. Lock-step (decision 0010): publish `WorldState`, wait for one valid
 //! `AgentAction` per seat, apply the moves, repeat; publish `TrialOutcome` after each trial.
-//! Writes the world's columns of `trials.csv` to `out` when given.
+//! Writes the world's columns of `trials.csv` to `out` when given; on SIGINT or SIGTERM it
+//! stops, writes the trials completed so far and exits 0.
 
 use super::{make_node, now_stamp, publisher, subscription, topics, TopicQos};
 use crate::dyad::draws::{categorical, stream};
@@ -14,6 +15,8 @@ use crate::interface::{AgentAction, AgentDiagnostics, MazeLayout, TrialOutcome, 
 use crate::interface::to_rows::{Diagnostics, PlayedTrial};
 use crate::maze::{Cell, Move, Seat};
 use crate::ros_args::RosArgs;
+use async_signal::{Signal, Signals};
+use futures::{FutureExt as _, StreamExt as _};
 use rand_chacha::ChaCha20Rng;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -112,6 +115,8 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         .iter()
         .map(|s| subscription::<AgentDiagnostics>(&mut node, args, &topics::diagnostics(s.name()), TopicQos::Default))
         .collect::<Result<Vec<_>, NodeError>>()?;
+    // SIGINT (Ctrl-C) and SIGTERM stop the run after writing the complete trials.
+    let mut signals = Signals::new([Signal::Int, Signal::Term]).map_err(|e| io(&e))?;
     let executor = smol::Executor::new();
     executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
     smol::block_on(executor.run(async {
@@ -137,6 +142,10 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
             || action_sub.get_publisher_count(&node) < 2
             || pose_pubs.iter().any(|p| p.get_subscription_count(&node) < observers)
         {
+            if signals.next().now_or_never().is_some() {
+                log::warn!("interrupted before the agents matched: no trials played");
+                return Ok(());
+            }
             if Instant::now() > deadline {
                 return Err(NodeError::Timeout(format!(
                     "after {discovery_timeout:?}: {} state readers, {} outcome readers ({readers} expected), {} action writers (2 expected)",
@@ -152,10 +161,10 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         let mut rejected = 0usize;
         let mut round_trips: Vec<Duration> = Vec::new();
         let started = Instant::now();
-        for run in 1..=cfg.raw.runs {
+        'runs: for run in 1..=cfg.raw.runs {
             let mut draws = WorldDraws(stream(cfg.raw.seed, run as u64, 0));
             for trial in 1..=exp.trials {
-                let trial_record = play_trial(
+                let played_trial = play_trial(
                     exp,
                     run,
                     trial,
@@ -166,8 +175,13 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                     (step_timeout, step_period),
                     &mut rejected,
                     &mut round_trips,
+                    &mut signals,
                 )
                 .await?;
+                let Some(trial_record) = played_trial else {
+                    log::warn!("interrupted in run {run} trial {trial}: writing the {} complete trials", played.len());
+                    break 'runs;
+                };
                 played.push(trial_record);
                 drain(&mut diags, &diag_subs);
             }
@@ -234,7 +248,8 @@ async fn play_trial(
     (step_timeout, step_period): (Duration, Duration),
     rejected: &mut usize,
     round_trips: &mut Vec<Duration>,
-) -> Result<PlayedTrial, NodeError> {
+    signals: &mut Signals,
+) -> Result<Option<PlayedTrial>, NodeError> {
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
     let horizon = exp.horizon();
     let starts = [exp.agents[0].start, exp.agents[1].start];
@@ -264,15 +279,30 @@ async fn play_trial(
         let mut moves: [Option<Move>; 2] = [None, None];
         let deadline = Instant::now() + step_timeout;
         while moves.iter().any(Option::is_none) {
-            let next = smol::future::or(async { Some(action_sub.async_take().await) }, async {
-                smol::Timer::at(deadline).await;
-                None
-            })
+            enum Wake<T> {
+                Received(T),
+                Timeout,
+                Signal,
+            }
+            let next = smol::future::or(
+                smol::future::or(async { Wake::Received(action_sub.async_take().await) }, async {
+                    smol::Timer::at(deadline).await;
+                    Wake::Timeout
+                }),
+                async {
+                    signals.next().await;
+                    Wake::Signal
+                },
+            )
             .await;
-            let Some(received) = next else {
-                let missing: Vec<&str> = Seat::BOTH.iter().filter(|s| moves[s.index()].is_none()).map(|s| s.name()).collect();
-                reason = format!("timeout: {}", missing.join(", "));
-                break;
+            let received = match next {
+                Wake::Received(r) => r,
+                Wake::Signal => return Ok(None),
+                Wake::Timeout => {
+                    let missing: Vec<&str> = Seat::BOTH.iter().filter(|s| moves[s.index()].is_none()).map(|s| s.name()).collect();
+                    reason = format!("timeout: {}", missing.join(", "));
+                    break;
+                }
             };
             match received {
                 Ok((action, _)) => match action.validate(&expect) {
@@ -324,5 +354,5 @@ async fn play_trial(
             reason: reason.clone(),
         })
         .map_err(|e| io(&format!("{e:?}")))?;
-    Ok(PlayedTrial { run: run as u32, trial: trial as u32, outcome, t_end, paths, reason })
+    Ok(Some(PlayedTrial { run: run as u32, trial: trial as u32, outcome, t_end, paths, reason }))
 }
