@@ -19,8 +19,11 @@ struct Recorded {
 pub struct SeatScript {
     seat: Seat,
     actions: BTreeMap<(u32, u32, u32), Recorded>,
-    /// Recorded actions of this seat that were malformed or repeated (ignored).
+    /// Recorded actions of this seat that were malformed or conflicting (ignored).
     pub rejected: usize,
+    /// Steps where the recorded world applied another move than the first recorded action
+    /// (a forged or duplicate action on the wire): the world's move is played.
+    pub corrected: usize,
 }
 
 /// What the script answered for one world state.
@@ -34,8 +37,10 @@ pub struct Answer {
 }
 
 impl SeatScript {
-    /// The actions of `seat` among `messages` (topic `…/agents/action`). The first valid action
-    /// per step counts, as in the world.
+    /// The actions of `seat` among `messages` (topic `…/agents/action`). The world's record
+    /// decides: the move a recorded `WorldState` says the seat made at the step before wins
+    /// over the actions on the wire, which anyone can forge. Where no later state exists (a
+    /// trial's last step), the first valid action counts, as in the world.
     pub fn from_messages(messages: &[RawMessage], seat: Seat) -> Self {
         let mut actions = BTreeMap::new();
         let mut rejected = 0;
@@ -61,7 +66,27 @@ impl SeatScript {
                 std::collections::btree_map::Entry::Occupied(_) => {} // the same action twice
             }
         }
-        Self { seat, actions, rejected }
+        let mut corrected = 0;
+        for m in messages.iter().filter(|m| m.topic.ends_with("world/state")) {
+            let Ok(st) = decode::<WorldState>(&m.data) else { continue };
+            let Some(&executed) = st.last_moves.get(seat.index()) else { continue };
+            if st.step < 2 || !(1..=5).contains(&executed) || st.last_moves.len() != Seat::BOTH.len() {
+                continue;
+            }
+            let key = (st.run, st.trial, st.step - 1);
+            match actions.get_mut(&key) {
+                Some(r) if r.r#move == executed => {}
+                Some(r) => {
+                    *r = Recorded { r#move: executed, predicted_other_move: 0 };
+                    corrected += 1;
+                }
+                None => {
+                    actions.insert(key, Recorded { r#move: executed, predicted_other_move: 0 });
+                    corrected += 1;
+                }
+            }
+        }
+        Self { seat, actions, rejected, corrected }
     }
 
     /// The seat played.
@@ -138,5 +163,21 @@ mod tests {
         assert!(!script.answer(&state(1, 1, 2), Time::default()).recorded);
         assert_eq!(script.answer(&state(1, 1, 3), Time::default()).action.r#move, 1, "the first action counts");
         assert_eq!(script.answer(&state(1, 1, 4), Time::default()).action.r#move, 1);
+    }
+
+    fn world_state(step: u32, white_last: u8) -> RawMessage {
+        let s = WorldState { last_moves: vec![white_last, 5], ..state(1, 1, step) };
+        RawMessage { topic: "/world/state".into(), type_name: String::new(), log_time: 0, data: encode(&s).unwrap() }
+    }
+
+    #[test]
+    fn the_recorded_world_decides_which_move_the_seat_made() {
+        // A forged WAIT for step 1 reached the recorder before the genuine UP; the world
+        // applied UP (its state of step 2 says so). Step 2 was recorded only by the world.
+        let msgs = [action("white", (1, 1, 1), 5), action("white", (1, 1, 1), 1), world_state(2, 1), world_state(3, 4), action("white", (1, 1, 3), 2)];
+        let script = SeatScript::from_messages(&msgs, Seat::White);
+        assert_eq!((script.rejected, script.corrected), (1, 2));
+        let moves: Vec<u8> = (1..=3).map(|step| script.answer(&state(1, 1, step), Time::default()).action.r#move).collect();
+        assert_eq!(moves, [1, 4, 2]);
     }
 }

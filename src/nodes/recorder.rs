@@ -38,11 +38,17 @@ fn drain<T: BagMessage + 'static + serde::de::DeserializeOwned>(
     bag: &mut BagWriter,
 ) -> Result<Vec<T>, NodeError> {
     let mut taken = Vec::new();
-    while let Ok(Some((m, _))) = sub.take() {
-        bag.write(name, now_ns(), &m).map_err(|e| NodeError::Io(e.to_string()))?;
-        taken.push(m);
+    loop {
+        match sub.take() {
+            Ok(Some((m, _))) => {
+                bag.write(name, now_ns(), &m).map_err(|e| NodeError::Io(e.to_string()))?;
+                taken.push(m);
+            }
+            Ok(None) => return Ok(taken),
+            // Undecodable samples cannot be stored as their type: counted in the log, skipped.
+            Err(e) => log::warn!("{name}: unreadable sample not recorded: {e:?}"),
+        }
     }
-    Ok(taken)
 }
 
 /// Records until the experiment's runs × trials outcomes have been seen.

@@ -101,6 +101,9 @@ pub fn run(opts: &ReplayOptions, args: &RosArgs) -> Result<ReplayReport, NodeErr
             if script.rejected > 0 {
                 log::warn!("{} recorded actions of {} were malformed or conflicting and are ignored", script.rejected, seat.name());
             }
+            if script.corrected > 0 {
+                log::warn!("{} steps of {} take the move the recorded world applied, not the first action on the wire", script.corrected, seat.name());
+            }
             play_seat(&script, &bag.raw, opts, args)
         }
         None => republish(&select(&bag.messages, &opts.topics, &opts.bag)?, opts, args),
