@@ -41,6 +41,22 @@ fn both_readers_decode_the_offline_bag_to_what_the_run_produced() {
     assert_eq!(c["/agents/white/diagnostics"], steps);
     assert_eq!(c["/agents/grey/diagnostics"], steps);
     assert_eq!(c["/world/outcome"], rows.len() as u64);
+    assert_eq!((c["/maze/markers"].as_u64(), c["/world/parameters"].as_u64()), (Some(1), Some(1)));
+    assert_eq!(r["parameters"], serde_json::json!({"seed": 100, "runs": 3, "experiment": "sim2_leader_red"}));
+    let markers = r["markers"].as_array().unwrap();
+    assert!(markers.iter().any(|m| m[0] == "walls" && m[4].as_u64() > Some(0)), "no wall cubes: {markers:?}");
+    // Every pose is the state's cell, placed as the world places it.
+    let maze = interactive_inference::config::load(&root().join("config/sim2_leader_red.yaml")).unwrap().experiment.maze;
+    for (i, seat) in ["white", "grey"].iter().enumerate() {
+        let poses: Vec<&serde_json::Value> = r["poses"].as_array().unwrap().iter().filter(|p| p[0] == *seat).collect();
+        let states = r["states"].as_array().unwrap();
+        assert_eq!(poses.len(), states.len());
+        for (pose, state) in poses.iter().zip(states) {
+            let cell = maze.grid.cell(state[3][i].as_u64().unwrap() as usize).unwrap();
+            let (row, col) = maze.grid.coords(cell);
+            assert_eq!((pose[1].as_f64(), pose[2].as_f64()), (Some(col as f64), Some(-(row as f64))));
+        }
+    }
     for (o, row) in r["outcomes"].as_array().unwrap().iter().zip(&rows) {
         assert_eq!(o[0].to_string(), row[0]);
         assert_eq!(o[1].to_string(), row[1]);
@@ -155,4 +171,38 @@ fn the_analysis_example_loads_a_bag_into_pandas_and_plots_the_beliefs() {
     assert!(table.contains("prior_RR") && table.contains("white") && table.contains("grey"), "{table}");
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(&bytes[1..4], b"PNG");
+}
+
+#[test]
+fn chunked_compressed_bags_without_custom_data_analyze_like_the_original() {
+    // As other tools write bags: compressed chunks (Foxglove, the mcap CLI) and no custom_data
+    // (`ros2 bag record`); the experiment then comes from the recorded /world/parameters.
+    let out = std::env::temp_dir().join(format!("ii-bag-chunked-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    simulate_with_bag(&out);
+    let original = common::dds::analyze_bag(&out.join("bag"), &out.join("a0"));
+    for compression in ["zstd", "lz4"] {
+        let copy = out.join(format!("bag_{compression}"));
+        let status = Command::new(python()).arg(root().join("tests/peers/rechunk_bag.py")).arg(out.join("bag")).arg(&copy).arg(compression).status().unwrap();
+        assert!(status.success());
+        let meta = std::fs::read_to_string(copy.join("metadata.yaml")).unwrap();
+        assert!(!meta.contains("custom_data"), "the copy must lack custom_data");
+        let bytes = std::fs::read(copy.join("bag_0.mcap")).unwrap();
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        assert!(summary.chunk_indexes.len() > 10, "{compression}: {} chunks", summary.chunk_indexes.len());
+        assert!(summary.chunk_indexes.iter().all(|c| c.compression == compression));
+        assert_eq!(common::dds::analyze_bag(&copy, &out.join(format!("a_{compression}"))), original, "{compression}");
+    }
+    // Without custom_data and without parameters, the error says what is missing.
+    let bare = out.join("bare");
+    std::fs::create_dir_all(&bare).unwrap();
+    let meta = std::fs::read_to_string(out.join("bag_zstd/metadata.yaml")).unwrap();
+    std::fs::write(bare.join("metadata.yaml"), meta).unwrap();
+    let mut w = mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(bare.join("bag_0.mcap")).unwrap())).unwrap();
+    w.finish().unwrap();
+    drop(w);
+    let a = Command::new(env!("CARGO_BIN_EXE_interactive_inference")).arg("analyze").arg(&bare).output().unwrap();
+    assert_eq!(a.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&a.stderr);
+    assert!(err.contains("metadata.yaml") && err.contains("custom_data.config") && err.contains("/world/parameters"), "{err}");
 }

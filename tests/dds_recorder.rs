@@ -49,6 +49,9 @@ fn a_recorded_session_opens_in_both_readers_and_analyze_equals_the_world() {
     assert_eq!(c["/agents/action"], 2 * steps);
     assert_eq!(c["/agents/white/pose"], steps);
     assert_eq!(c["/world/outcome"], 6);
+    // The latched topics too: the world's own parameters (its seed and config) and markers.
+    assert_eq!((c["/world/parameters"].as_u64(), c["/maze/markers"].as_u64()), (Some(1), Some(1)));
+    assert_eq!(v["rosbags"]["parameters"]["experiment"], "sim2_leader_red");
     assert_eq!(analyze_bag(&bag, &dir.join("analysis")), world, "analyze of the recorded bag differs from the world's trials");
 }
 

@@ -1,11 +1,13 @@
-//! `simulate --bag`: the messages a distributed run would carry, written straight into a bag
-//! on a simulated clock (10 ms per step), without DDS.
+//! `simulate --bag`: the messages a distributed run would carry, on the same topics, written
+//! straight into a bag on a simulated clock (10 ms per step), without DDS.
 
 use super::{BagError, BagWriter};
-use crate::dyad::{Experiment, TrialRecord};
+use crate::config::ExperimentConfig;
+use crate::dyad::TrialRecord;
 use crate::interface::from_core;
+use crate::interface::std_types::{cell_pose, maze_markers, Header, PoseStamped, MAZE_FRAME};
 use crate::interface::Time;
-use crate::maze::Seat;
+use crate::maze::{Cell, Seat};
 
 /// A simulated clock: 1 s after the epoch at the start, 10 ms per step, 1 µs between messages.
 #[derive(Debug, Clone, Copy)]
@@ -26,23 +28,28 @@ impl SimClock {
     }
 }
 
-/// Writes the layout, then every trial of every run in order.
-pub fn write_runs(
-    bag: &mut BagWriter,
-    exp: &Experiment,
-    rows: &[String],
-    runs: &[(usize, Vec<TrialRecord>)],
-    ids: [&[u16]; 2],
-) -> Result<(), BagError> {
+/// Writes the latched layout, markers and parameters, then every trial of every run in order,
+/// as the world and agent nodes publish them.
+pub fn write_runs(bag: &mut BagWriter, cfg: &ExperimentConfig, runs: &[(usize, Vec<TrialRecord>)], ids: [&[u16]; 2]) -> Result<(), BagError> {
+    let exp = &cfg.experiment;
     let mut clock = SimClock::default();
     let (t, stamp) = clock.tick(0);
-    bag.write("/maze/layout", t, &from_core::layout(exp, rows, stamp))?;
+    bag.write("/maze/layout", t, &from_core::layout(exp, &cfg.raw.maze.rows, stamp))?;
+    bag.write("/maze/markers", t, &maze_markers(&exp.maze, stamp))?;
+    bag.write("/world/parameters", t, &from_core::parameters(cfg))?;
     for (run, records) in runs {
         for rec in records {
             let steps = rec.play.steps[0].len().min(rec.play.steps[1].len());
             for step in 0..steps {
                 let (t, stamp) = clock.tick(10_000_000);
-                bag.write("/world/state", t, &from_core::world_state(*run, rec, step, stamp))?;
+                let state = from_core::world_state(*run, rec, step, stamp);
+                bag.write("/world/state", t, &state)?;
+                for (seat, &cell) in Seat::BOTH.iter().zip(&state.cells) {
+                    let (r, c) = exp.maze.grid.coords(Cell::from_index(usize::from(cell) - 1));
+                    let (t, stamp) = clock.tick(1_000);
+                    let pose = PoseStamped { header: Header { stamp, frame_id: MAZE_FRAME.to_string() }, pose: cell_pose(r, c) };
+                    bag.write(&format!("/agents/{}/pose", seat.name()), t, &pose)?;
+                }
                 for seat in Seat::BOTH {
                     let i = seat.index();
                     let s = &rec.play.steps[i][step];

@@ -5,6 +5,7 @@ use super::BagError;
 use crate::config;
 use crate::dyad::Experiment;
 use crate::interface::to_rows::{Diagnostics, PlayedTrial};
+use crate::interface::std_types::StdString;
 use crate::interface::{decode, AgentDiagnostics, TrialOutcome, WorldState};
 use crate::maze::{Cell, Seat};
 use std::collections::BTreeMap;
@@ -58,11 +59,6 @@ pub fn read_messages(dir: &Path) -> Result<RecordedBag, BagError> {
     let meta_text = std::fs::read_to_string(&meta_path).map_err(|e| io(&meta_path, &e))?;
     let meta: serde_yaml::Value = serde_yaml::from_str(&meta_text).map_err(|e| io(&meta_path, &e))?;
     let info = &meta["rosbag2_bagfile_information"];
-    let config_text = info["custom_data"]["config"]
-        .as_str()
-        .ok_or_else(|| io(&meta_path, &"custom_data.config is missing: the experiment cannot be known"))?;
-    let raw: config::RawParams = serde_yaml::from_str(config_text).map_err(|e| io(&meta_path, &format!("custom_data.config: {e}")))?;
-    let experiment = config::validate(&meta_path, &raw).map_err(|e| io(&meta_path, &e))?;
     let files: Vec<String> = info["relative_file_paths"]
         .as_sequence()
         .map(|v| v.iter().filter_map(|f| f.as_str().map(str::to_string)).collect())
@@ -85,7 +81,28 @@ pub fn read_messages(dir: &Path) -> Result<RecordedBag, BagError> {
             messages.push(RawMessage { topic: m.channel.topic.clone(), type_name, log_time: m.log_time, data: m.data.into_owned() });
         }
     }
+    let raw = match info["custom_data"]["config"].as_str() {
+        Some(text) => serde_yaml::from_str(text).map_err(|e| io(&meta_path, &format!("custom_data.config: {e}")))?,
+        // A bag recorded by other tools (`ros2 bag record`) has no custom_data: the world's
+        // latched parameters, if recorded, say what ran.
+        None => config_from_parameters(&messages).ok_or_else(|| {
+            io(&meta_path, &"no custom_data.config and no readable /world/parameters message: the experiment cannot be known")
+        })??,
+    };
+    let experiment = config::validate(&meta_path, &raw).map_err(|e| io(&meta_path, &e))?;
     Ok(RecordedBag { experiment, raw, messages, truncated })
+}
+
+/// The config in the first `world/parameters` message, if any (an error if it is unreadable).
+fn config_from_parameters(messages: &[RawMessage]) -> Option<Result<config::RawParams, BagError>> {
+    let m = messages.iter().find(|m| m.topic.ends_with("world/parameters"))?;
+    let bad = |e: &dyn std::fmt::Display| BagError::Encode(format!("{}: {e}", m.topic));
+    Some(
+        decode::<StdString>(&m.data)
+            .map_err(|e| bad(&e))
+            .and_then(|p| serde_json::from_str::<serde_json::Value>(&p.data).map_err(|e| bad(&e)))
+            .and_then(|v| serde_json::from_value(v["config"].clone()).map_err(|e| bad(&format!("config: {e}")))),
+    )
 }
 
 /// Reads a bag directory written by `simulate --bag` (or a recorder of the same topics).

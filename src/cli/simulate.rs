@@ -109,7 +109,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         custom.insert("rng".to_string(), manifest::RNG_DESCRIPTION.to_string());
         let mut bag = interactive_inference::bag::BagWriter::create(dir, custom)?;
         let ids: Vec<Vec<u16>> = tables.iter().map(|t| (0..t.len()).map(|k| t.id(k)).collect()).collect();
-        interactive_inference::bag::offline::write_runs(&mut bag, exp, &cfg.raw.maze.rows, &kept, [&ids[0], &ids[1]])?;
+        interactive_inference::bag::offline::write_runs(&mut bag, &cfg, &kept, [&ids[0], &ids[1]])?;
         bag.finish()?;
         log::info!("bag written to {}", dir.display());
     }

@@ -5,6 +5,21 @@ use crate::dyad::{Experiment, StepRecord, TrialRecord};
 use crate::maze::model::factor;
 use crate::maze::{Goal, JointAction, Seat};
 
+/// The latched `world/parameters`: the run's config (as parsed, overrides applied), seed,
+/// runs, crate version and RNG, as JSON. `config_file` names where it came from.
+pub fn parameters(cfg: &crate::config::ExperimentConfig) -> super::std_types::StdString {
+    let json = serde_json::json!({
+        "config_file": cfg.file.display().to_string(),
+        "config": cfg.raw,
+        "experiment": cfg.experiment,
+        "seed": cfg.raw.seed,
+        "runs": cfg.raw.runs,
+        "crate_version": env!("CARGO_PKG_VERSION"),
+        "rng": crate::output::manifest::RNG_DESCRIPTION,
+    });
+    super::std_types::StdString { data: json.to_string() }
+}
+
 /// The layout message of an experiment (`rows` as written in its config).
 pub fn layout(exp: &Experiment, rows: &[String], stamp: Time) -> MazeLayout {
     let g = &exp.maze.grid;

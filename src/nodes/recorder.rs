@@ -9,6 +9,7 @@ use super::world::split_params;
 use super::{make_node, subscription, topics, TopicQos};
 use crate::bag::{BagMessage, BagWriter};
 use crate::error::NodeError;
+use crate::interface::std_types::{MarkerArray, StdString};
 use crate::interface::{AgentAction, AgentDiagnostics, MazeLayout, TrialOutcome, WorldState};
 use crate::ros_args::RosArgs;
 use async_signal::{Signal, Signals};
@@ -67,6 +68,8 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
     let full = |t: &str| format!("/{t}");
     let layout = subscription::<MazeLayout>(&mut node, args, topics::LAYOUT, TopicQos::Latched)?;
+    let markers = subscription::<MarkerArray>(&mut node, args, topics::MARKERS, TopicQos::Latched)?;
+    let parameters = subscription::<StdString>(&mut node, args, topics::PARAMETERS, TopicQos::Latched)?;
     let state = subscription::<WorldState>(&mut node, args, topics::STATE, TopicQos::Default)?;
     let action = subscription::<AgentAction>(&mut node, args, topics::ACTION, TopicQos::Default)?;
     let outcome = subscription::<TrialOutcome>(&mut node, args, topics::OUTCOME, TopicQos::Default)?;
@@ -111,6 +114,8 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         // Takes everything pending from every topic: (anything taken, outcomes taken).
         let drain_all = |bag: &mut BagWriter| -> Result<(bool, usize), NodeError> {
             let mut any = !drain(&layout, &full(topics::LAYOUT), bag)?.is_empty();
+            any |= !drain(&markers, &full(topics::MARKERS), bag)?.is_empty();
+            any |= !drain(&parameters, &full(topics::PARAMETERS), bag)?.is_empty();
             any |= !drain(&state, &full(topics::STATE), bag)?.is_empty();
             any |= !drain(&action, &full(topics::ACTION), bag)?.is_empty();
             for (sub, name) in diags.iter().zip(&diag_names) {

@@ -124,16 +124,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         let layout = crate::interface::from_core::layout(exp, &cfg.raw.maze.rows, now_stamp());
         layout_pub.publish(layout).map_err(|e| io(&format!("{e:?}")))?;
         markers_pub.publish(maze_markers(&exp.maze, now_stamp())).map_err(|e| io(&format!("{e:?}")))?;
-        let parameters = serde_json::json!({
-            "config_file": cfg.file.display().to_string(),
-            "config": cfg.raw,
-            "experiment": exp,
-            "seed": cfg.raw.seed,
-            "runs": cfg.raw.runs,
-            "crate_version": env!("CARGO_PKG_VERSION"),
-            "rng": crate::output::manifest::RNG_DESCRIPTION,
-        });
-        params_pub.publish(StdString { data: parameters.to_string() }).map_err(|e| io(&format!("{e:?}")))?;
+        params_pub.publish(crate::interface::from_core::parameters(&cfg)).map_err(|e| io(&format!("{e:?}")))?;
         // Wait on discovery, not on sleeps: both agents read state and outcome, and write actions.
         let deadline = Instant::now() + discovery_timeout;
         let readers = 2 + observers;

@@ -28,12 +28,20 @@ def summarize(topic, msg, out):
         out["first_steps"].append([msg.agent, int(msg.run), int(msg.trial), msg.goal, [float(x) for x in msg.trial_prior],
                                    [float(x) for x in msg.context_belief], [int(x) for x in msg.allowed_policies],
                                    [float(x) for x in msg.policy_values], float(msg.precision)])
+    elif topic.endswith("/pose"):
+        out["poses"].append([topic.split("/")[-2], float(msg.pose.position.x), float(msg.pose.position.y)])
+    elif topic == "/maze/markers":
+        out["markers"] = [[m.ns, int(m.id), int(m.type), m.text, len(m.points)] for m in msg.markers]
+    elif topic == "/world/parameters":
+        p = json.loads(msg.data)
+        out["parameters"] = {"seed": p["seed"], "runs": p["runs"], "experiment": p["config"]["experiment"]}
     elif topic == "/maze/layout":
         out["layout"] = {"experiment": msg.experiment, "rows": list(msg.rows), "red": int(msg.red_goal)}
 
 
 def empty():
-    return {"counts": {}, "outcomes": [], "states": [], "first_steps": [], "layout": None}
+    return {"counts": {}, "outcomes": [], "states": [], "first_steps": [], "layout": None, "poses": [], "markers": None,
+            "parameters": None}
 
 
 def with_rosbags(bag, msg_dir):
