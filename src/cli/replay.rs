@@ -9,17 +9,17 @@ pub struct Args {
     /// Bag directory (metadata.yaml + .mcap).
     bag: PathBuf,
     /// Pace: recorded intervals divided by this factor, or `max` for no waiting.
-    #[arg(long, default_value = "1")]
+    #[arg(long, default_value = "1", conflicts_with = "seat")]
     speed: Speed,
-    /// Republish only these topics (comma-separated; default: all).
-    #[arg(long, value_delimiter = ',', conflicts_with = "seat")]
+    /// Republish only these topics (space- or comma-separated; default: all).
+    #[arg(long, num_args = 1.., value_delimiter = ',', conflicts_with = "seat")]
     topics: Vec<String>,
     /// Instead of republishing, play this seat's recorded actions (white or grey) into a
     /// live world, as that participant.
     #[arg(long, value_parser = parse_seat)]
     seat: Option<Seat>,
     /// Start only once every replayed topic has this many matched readers.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, conflicts_with = "seat")]
     readers: usize,
     /// Seconds to wait for those readers, or for the live world.
     #[arg(long, default_value_t = 30.0)]
