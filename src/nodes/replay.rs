@@ -10,6 +10,7 @@ use super::{default_qos, latched_qos, make_node, now_stamp, publisher, subscript
 use crate::bag::read::{read_messages, RawMessage};
 use crate::bag::seat_script::SeatScript;
 use crate::config::{self, RawParams};
+use crate::dyad::Experiment;
 use crate::error::NodeError;
 use crate::interface::msgs::Expectation;
 use crate::interface::std_types::{MarkerArray, PoseStamped, StdString, TypeName};
@@ -104,7 +105,7 @@ pub fn run(opts: &ReplayOptions, args: &RosArgs) -> Result<ReplayReport, NodeErr
             if script.corrected > 0 {
                 log::warn!("{} steps of {} take the move the recorded world applied, not the first action on the wire", script.corrected, seat.name());
             }
-            play_seat(&script, &bag.raw, opts, args)
+            play_seat(&script, (&bag.raw, &bag.experiment), opts, args)
         }
         None => republish(&select(&bag.messages, &opts.topics, &opts.bag)?, opts, args),
     }
@@ -212,7 +213,7 @@ fn live_experiment(text: &str) -> Result<(RawParams, usize), String> {
     Ok((raw, runs * exp.trials))
 }
 
-fn play_seat(script: &SeatScript, recorded: &RawParams, opts: &ReplayOptions, args: &RosArgs) -> Result<ReplayReport, NodeError> {
+fn play_seat(script: &SeatScript, (recorded, recorded_exp): (&RawParams, &Experiment), opts: &ReplayOptions, args: &RosArgs) -> Result<ReplayReport, NodeError> {
     let seat = script.seat();
     let (_context, mut node) = make_node(args, &format!("{}_replay", seat.name()))?;
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
@@ -241,7 +242,7 @@ fn play_seat(script: &SeatScript, recorded: &RawParams, opts: &ReplayOptions, ar
             }
             smol::Timer::after(Duration::from_millis(10)).await;
         };
-        let recorded_trials = recorded.runs * config::validate(&opts.bag, recorded).map_err(|e| io(&e))?.trials;
+        let recorded_trials = recorded.runs * recorded_exp.trials;
         let expected = match live.as_deref().map(live_experiment) {
             Some(Ok((raw, n))) => {
                 if raw.maze != recorded.maze {
@@ -257,7 +258,7 @@ fn play_seat(script: &SeatScript, recorded: &RawParams, opts: &ReplayOptions, ar
         };
         log::info!("playing {} recorded actions of {} for {expected} trials", script.len(), seat.name());
         let names: Vec<String> = Seat::BOTH.iter().map(|s| s.name().to_string()).collect();
-        let n_cells = config::validate(&opts.bag, recorded).map_err(|e| io(&e))?.maze.grid.n_cells();
+        let n_cells = recorded_exp.maze.grid.n_cells();
         let mut answered: BTreeSet<(u32, u32, u32)> = BTreeSet::new();
         let mut outcomes: BTreeSet<(u32, u32)> = BTreeSet::new();
         let mut rejected = 0usize;
