@@ -106,6 +106,6 @@ impl Experiment {
 
     /// A trial on which models are rebuilt by schedule (1-based).
     pub fn is_scheduled_rebuild(&self, trial: usize) -> bool {
-        (trial - 1) % self.rebuild_every.max(1) == 0
+        (trial - 1).is_multiple_of(self.rebuild_every.max(1))
     }
 }

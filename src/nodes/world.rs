@@ -222,7 +222,7 @@ fn drain(diags: &mut Diagnostics, subs: &[ros2_client::Subscription<AgentDiagnos
 
 /// Logs the first rejections, then every 1000th, so that a flood cannot flood the log.
 fn log_rejection(count: usize, what: &dyn std::fmt::Display) {
-    if count <= 10 || count % 1000 == 0 {
+    if count <= 10 || count.is_multiple_of(1000) {
         log::warn!("{what} ({count} rejected so far)");
     }
 }
