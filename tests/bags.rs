@@ -206,3 +206,39 @@ fn chunked_compressed_bags_without_custom_data_analyze_like_the_original() {
     let err = String::from_utf8_lossy(&a.stderr);
     assert!(err.contains("metadata.yaml") && err.contains("custom_data.config") && err.contains("/world/parameters"), "{err}");
 }
+
+#[test]
+fn repair_makes_a_cut_bag_open_in_both_readers_with_every_complete_record() {
+    let out = std::env::temp_dir().join(format!("ii-bag-repair-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    simulate_with_bag(&out);
+    let bag = out.join("bag");
+    let repair = |dir: &std::path::Path| {
+        let r = Command::new(env!("CARGO_BIN_EXE_interactive_inference")).arg("repair").arg(dir).output().unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        String::from_utf8_lossy(&r.stdout).into_owned()
+    };
+    assert!(repair(&bag).contains("nothing to do"), "a complete bag is left alone");
+    // Cut the file in the middle of a record: the summary, footer and a partial tail are gone.
+    let file = bag.join("bag_0.mcap");
+    let bytes = std::fs::read(&file).unwrap();
+    std::fs::write(&file, &bytes[..bytes.len() * 3 / 5 + 7]).unwrap();
+    let read = |dir: &std::path::Path| common::dds::read_bag(dir);
+    let cut = read(&bag);
+    assert!(cut["rosbags"].get("error").is_some(), "rosbags was expected to refuse the cut file");
+    assert!(cut["mcap"].get("error").is_some(), "mcap's seeking reader was expected to refuse the cut file");
+    let complete: u64 = cut["mcap_stream"]["counts"].as_object().unwrap().values().map(|n| n.as_u64().unwrap()).sum();
+    let said = repair(&bag);
+    assert!(said.contains(&format!("rewritten with {complete} messages, an incomplete last record dropped")), "{said}");
+    let fixed = read(&bag);
+    assert!(fixed["rosbags"].get("error").is_none(), "{}", fixed["rosbags"]);
+    assert_eq!(fixed["rosbags"], fixed["mcap"]);
+    assert_eq!(fixed["mcap"]["counts"], cut["mcap_stream"]["counts"]);
+    assert_eq!(fixed["mcap"]["states"], cut["mcap_stream"]["states"]);
+    // Nothing is lost: the originals stay beside it, and the metadata counts the file.
+    assert_eq!(std::fs::read(bag.join("bag_0.mcap.broken")).unwrap().len(), bytes.len() * 3 / 5 + 7);
+    assert!(bag.join("metadata.yaml.broken").exists());
+    let meta: serde_yaml::Value = serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
+    assert_eq!(meta["rosbag2_bagfile_information"]["message_count"].as_u64(), Some(complete));
+    assert!(meta["rosbag2_bagfile_information"]["custom_data"]["config"].as_str().is_some(), "custom_data kept");
+}

@@ -5,6 +5,7 @@
 mod mcap_file;
 pub mod offline;
 pub mod read;
+pub mod repair;
 pub mod seat_script;
 
 use mcap_file::McapFile;
@@ -162,24 +163,29 @@ impl BagWriter {
     pub fn write<T: BagMessage>(&mut self, topic: &str, t_ns: u64, msg: &T) -> Result<(), BagError> {
         let data = crate::interface::encode(msg).map_err(|e| BagError::Encode(e.to_string()))?;
         let type_name = format!("{}/msg/{}", T::PACKAGE, T::NAME);
+        self.write_serialized(topic, (&type_name, &T::schema()), t_ns, &data)
+    }
+
+    /// Appends CDR bytes on `topic` of type `type_name` (with its `ros2msg` schema text).
+    pub fn write_serialized(&mut self, topic: &str, (type_name, schema): (&str, &str), t_ns: u64, data: &[u8]) -> Result<(), BagError> {
         if !self.channels.contains_key(topic) {
-            let schema_id = match self.schemas.get(&type_name) {
+            let schema_id = match self.schemas.get(type_name) {
                 Some(&id) => id,
                 None => {
-                    let id = self.writer.add_schema(&type_name, "ros2msg", T::schema().as_bytes());
-                    self.schemas.insert(type_name.clone(), id);
+                    let id = self.writer.add_schema(type_name, "ros2msg", schema.as_bytes());
+                    self.schemas.insert(type_name.to_string(), id);
                     id
                 }
             };
             let id = self.writer.add_channel(schema_id, topic, "cdr");
-            self.channels.insert(topic.to_string(), Channel { id, type_name: type_name.clone(), count: 0 });
+            self.channels.insert(topic.to_string(), Channel { id, type_name: type_name.to_string(), count: 0 });
         }
         let Some(channel) = self.channels.get_mut(topic) else {
             return Err(BagError::Encode(format!("channel {topic} missing")));
         };
         channel.count += 1;
         self.sequence += 1;
-        self.writer.write_message(channel.id, self.sequence, t_ns, t_ns, &data);
+        self.writer.write_message(channel.id, self.sequence, t_ns, t_ns, data);
         self.first.get_or_insert(t_ns);
         self.last = self.last.max(t_ns);
         if self.writer.pending_bytes() > AUTO_CHECKPOINT_BYTES {

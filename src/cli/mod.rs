@@ -40,6 +40,12 @@ enum Command {
     Plot(plot_cmd::Args),
     /// The per-trial metrics of a bag (as `summarize` computes them for `simulate`).
     Analyze(analyze::Args),
+    /// Make a damaged bag complete again (lost MCAP summary or footer, lagging metadata),
+    /// keeping every complete record; the originals stay as `*.broken`.
+    Repair {
+        /// Bag directory (metadata.yaml + .mcap).
+        bag: PathBuf,
+    },
     /// Replay a bag: republish its topics at the recorded timing (`--speed`, `--topics`), or
     /// play one recorded participant's actions into a live world (`--seat`).
     Replay(replay::Args),
@@ -62,6 +68,18 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Plot(a) => plot_cmd::run(a),
         Command::Analyze(a) => analyze::run(a),
         Command::Replay(a) => replay::run(a),
+        Command::Repair { bag } => {
+            use interactive_inference::bag::repair::{repair, RepairReport};
+            match repair(&bag)? {
+                RepairReport::AlreadyComplete { messages } => println!("{}: complete, {messages} messages; nothing to do", bag.display()),
+                RepairReport::Repaired { messages, truncated, originals } => {
+                    let tail = if truncated { ", an incomplete last record dropped" } else { "" };
+                    let kept: Vec<String> = originals.iter().map(|p| p.display().to_string()).collect();
+                    println!("{}: rewritten with {messages} messages{tail}; originals kept as {}", bag.display(), kept.join(", "));
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Record { args } => {
             let parsed = interactive_inference::ros_args::parse(args).map_err(anyhow::Error::msg)?;
             interactive_inference::nodes::recorder::run(&parsed)?;
