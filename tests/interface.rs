@@ -95,11 +95,11 @@ fn cdr_bytes_equal_those_rosbags_serialises_from_the_msg_text() {
     let (a, b, c, d, e) = samples();
     let ours = vec![round_trip(&a), round_trip(&b), round_trip(&c), round_trip(&d), round_trip(&e)];
     let items = serde_json::json!([
-        {"type": MazeLayout::type_name(), "value": a},
-        {"type": WorldState::type_name(), "value": b},
-        {"type": AgentAction::type_name(), "value": c},
-        {"type": AgentDiagnostics::type_name(), "value": d},
-        {"type": TrialOutcome::type_name(), "value": e},
+        {"type": <MazeLayout as interactive_inference::interface::std_types::TypeName>::ros_type(), "value": a},
+        {"type": <WorldState as interactive_inference::interface::std_types::TypeName>::ros_type(), "value": b},
+        {"type": <AgentAction as interactive_inference::interface::std_types::TypeName>::ros_type(), "value": c},
+        {"type": <AgentDiagnostics as interactive_inference::interface::std_types::TypeName>::ros_type(), "value": d},
+        {"type": <TrialOutcome as interactive_inference::interface::std_types::TypeName>::ros_type(), "value": e},
     ]);
     let theirs = rosbags_hex(&items);
     assert_eq!(theirs.len(), 5);

@@ -162,23 +162,28 @@ impl BagWriter {
     /// Appends `msg` on `topic` at `t_ns` (log and publish time).
     pub fn write<T: BagMessage>(&mut self, topic: &str, t_ns: u64, msg: &T) -> Result<(), BagError> {
         let data = crate::interface::encode(msg).map_err(|e| BagError::Encode(e.to_string()))?;
-        let type_name = format!("{}/msg/{}", T::PACKAGE, T::NAME);
-        self.write_serialized(topic, (&type_name, &T::schema()), t_ns, &data)
+        self.append(topic, || (T::ros_type(), T::schema()), t_ns, &data)
     }
 
     /// Appends CDR bytes on `topic` of type `type_name` (with its `ros2msg` schema text).
     pub fn write_serialized(&mut self, topic: &str, (type_name, schema): (&str, &str), t_ns: u64, data: &[u8]) -> Result<(), BagError> {
+        self.append(topic, || (type_name.to_string(), schema.to_string()), t_ns, data)
+    }
+
+    /// `describe` (type name and schema) is called only for a topic not seen yet.
+    fn append(&mut self, topic: &str, describe: impl FnOnce() -> (String, String), t_ns: u64, data: &[u8]) -> Result<(), BagError> {
         if !self.channels.contains_key(topic) {
-            let schema_id = match self.schemas.get(type_name) {
+            let (type_name, schema) = describe();
+            let schema_id = match self.schemas.get(&type_name) {
                 Some(&id) => id,
                 None => {
-                    let id = self.writer.add_schema(type_name, "ros2msg", schema.as_bytes());
-                    self.schemas.insert(type_name.to_string(), id);
+                    let id = self.writer.add_schema(&type_name, "ros2msg", schema.as_bytes());
+                    self.schemas.insert(type_name.clone(), id);
                     id
                 }
             };
             let id = self.writer.add_channel(schema_id, topic, "cdr");
-            self.channels.insert(topic.to_string(), Channel { id, type_name: type_name.to_string(), count: 0 });
+            self.channels.insert(topic.to_string(), Channel { id, type_name, count: 0 });
         }
         let Some(channel) = self.channels.get_mut(topic) else {
             return Err(BagError::Encode(format!("channel {topic} missing")));

@@ -5,7 +5,7 @@ use super::{BagError, BagWriter};
 use crate::config::ExperimentConfig;
 use crate::dyad::TrialRecord;
 use crate::interface::from_core;
-use crate::interface::std_types::{cell_pose, maze_markers, Header, PoseStamped, MAZE_FRAME};
+use crate::interface::std_types::{agent_pose, maze_markers};
 use crate::interface::Time;
 use crate::maze::{Cell, Seat};
 
@@ -45,9 +45,8 @@ pub fn write_runs(bag: &mut BagWriter, cfg: &ExperimentConfig, runs: &[(usize, V
                 let state = from_core::world_state(*run, rec, step, stamp);
                 bag.write("/world/state", t, &state)?;
                 for (seat, &cell) in Seat::BOTH.iter().zip(&state.cells) {
-                    let (r, c) = exp.maze.grid.coords(Cell::from_index(usize::from(cell) - 1));
                     let (t, stamp) = clock.tick(1_000);
-                    let pose = PoseStamped { header: Header { stamp, frame_id: MAZE_FRAME.to_string() }, pose: cell_pose(r, c) };
+                    let pose = agent_pose(&exp.maze.grid, Cell::from_index(usize::from(cell) - 1), stamp);
                     bag.write(&format!("/agents/{}/pose", seat.name()), t, &pose)?;
                 }
                 for seat in Seat::BOTH {

@@ -9,6 +9,7 @@ use crate::interface::std_types::StdString;
 use crate::interface::{decode, AgentDiagnostics, TrialOutcome, WorldState};
 use crate::maze::{Cell, Seat};
 use std::collections::BTreeMap;
+use std::sync::Arc;
 use std::path::Path;
 
 /// What `analyze` needs from a bag.
@@ -27,17 +28,70 @@ fn io(path: &Path, e: &dyn std::fmt::Display) -> BagError {
     BagError::Io { path: path.to_path_buf(), message: e.to_string() }
 }
 
+/// A recorded channel: its topic and type, and the schema it was recorded with.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct ChannelInfo {
+    /// Topic, as recorded (absolute).
+    pub topic: String,
+    /// ROS type, e.g. `interactive_inference_msgs/msg/WorldState` (empty without a schema).
+    pub type_name: String,
+    /// Schema encoding (`ros2msg` for ours).
+    pub schema_encoding: String,
+    /// Schema text (the `.msg` text and its dependencies).
+    pub schema: String,
+    /// Message encoding (`cdr` for ours).
+    pub message_encoding: String,
+}
+
 /// One recorded message, still serialised (CDR).
 #[derive(Debug, Clone)]
 pub struct RawMessage {
-    /// Topic, as recorded (absolute).
-    pub topic: String,
-    /// ROS type, e.g. `interactive_inference_msgs/msg/WorldState`.
-    pub type_name: String,
+    /// Its channel, shared by every message of the channel.
+    pub channel: Arc<ChannelInfo>,
     /// Log (receive) time in ns.
     pub log_time: u64,
     /// CDR bytes with their encapsulation header.
     pub data: Vec<u8>,
+}
+
+impl RawMessage {
+    /// The recorded topic.
+    pub fn topic(&self) -> &str {
+        &self.channel.topic
+    }
+}
+
+/// Every complete message of one MCAP file in file order, and whether a record could not be
+/// read (e.g. the partial tail of a killed writer; the messages before it are kept).
+pub fn read_file(path: &Path) -> Result<(Vec<RawMessage>, bool), BagError> {
+    let bytes = std::fs::read(path).map_err(|e| io(path, &e))?;
+    messages_of(&bytes, path)
+}
+
+/// [`read_file`] of bytes already read (`path` names them in errors).
+pub fn messages_of(bytes: &[u8], path: &Path) -> Result<(Vec<RawMessage>, bool), BagError> {
+    let mut channels: BTreeMap<u16, Arc<ChannelInfo>> = BTreeMap::new();
+    let mut messages = Vec::new();
+    for message in mcap::MessageStream::new(bytes).map_err(|e| io(path, &e))? {
+        let Ok(m) = message else {
+            return Ok((messages, true));
+        };
+        let channel = channels
+            .entry(m.channel.id)
+            .or_insert_with(|| {
+                let schema = m.channel.schema.as_deref();
+                Arc::new(ChannelInfo {
+                    topic: m.channel.topic.clone(),
+                    type_name: schema.map(|s| s.name.clone()).unwrap_or_default(),
+                    schema_encoding: schema.map(|s| s.encoding.clone()).unwrap_or_default(),
+                    schema: schema.map(|s| String::from_utf8_lossy(&s.data).into_owned()).unwrap_or_default(),
+                    message_encoding: m.channel.message_encoding.clone(),
+                })
+            })
+            .clone();
+        messages.push(RawMessage { channel, log_time: m.log_time, data: m.data.into_owned() });
+    }
+    Ok((messages, false))
 }
 
 /// A bag's experiment and messages.
@@ -53,33 +107,33 @@ pub struct RecordedBag {
     pub truncated: bool,
 }
 
+/// `DIR/metadata.yaml`: its path and parsed content.
+pub(super) fn load_metadata(dir: &Path) -> Result<(std::path::PathBuf, serde_yaml::Value), BagError> {
+    let path = dir.join("metadata.yaml");
+    let text = std::fs::read_to_string(&path).map_err(|e| io(&path, &e))?;
+    let value = serde_yaml::from_str(&text).map_err(|e| io(&path, &e))?;
+    Ok((path, value))
+}
+
+/// The MCAP files a bag's `rosbag2_bagfile_information` lists.
+pub(super) fn relative_files(info: &serde_yaml::Value) -> Vec<String> {
+    info["relative_file_paths"].as_sequence().map(|v| v.iter().filter_map(|f| f.as_str().map(str::to_string)).collect()).unwrap_or_default()
+}
+
 /// Reads the metadata and every message of a bag directory.
 pub fn read_messages(dir: &Path) -> Result<RecordedBag, BagError> {
-    let meta_path = dir.join("metadata.yaml");
-    let meta_text = std::fs::read_to_string(&meta_path).map_err(|e| io(&meta_path, &e))?;
-    let meta: serde_yaml::Value = serde_yaml::from_str(&meta_text).map_err(|e| io(&meta_path, &e))?;
+    let (meta_path, meta) = load_metadata(dir)?;
     let info = &meta["rosbag2_bagfile_information"];
-    let files: Vec<String> = info["relative_file_paths"]
-        .as_sequence()
-        .map(|v| v.iter().filter_map(|f| f.as_str().map(str::to_string)).collect())
-        .unwrap_or_default();
+    let files = relative_files(info);
     if files.is_empty() {
         return Err(io(&meta_path, &"relative_file_paths lists no file"));
     }
     let mut messages = Vec::new();
     let mut truncated = false;
     for file in files {
-        let path = dir.join(&file);
-        let bytes = std::fs::read(&path).map_err(|e| io(&path, &e))?;
-        let stream = mcap::MessageStream::new(&bytes).map_err(|e| io(&path, &e))?;
-        for message in stream {
-            let Ok(m) = message else {
-                truncated = true;
-                break; // a partial tail: keep what was read
-            };
-            let type_name = m.channel.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default();
-            messages.push(RawMessage { topic: m.channel.topic.clone(), type_name, log_time: m.log_time, data: m.data.into_owned() });
-        }
+        let (more, cut) = read_file(&dir.join(&file))?;
+        messages.extend(more);
+        truncated |= cut;
     }
     let raw = match info["custom_data"]["config"].as_str() {
         Some(text) => serde_yaml::from_str(text).map_err(|e| io(&meta_path, &format!("custom_data.config: {e}")))?,
@@ -95,8 +149,8 @@ pub fn read_messages(dir: &Path) -> Result<RecordedBag, BagError> {
 
 /// The config in the first `world/parameters` message, if any (an error if it is unreadable).
 fn config_from_parameters(messages: &[RawMessage]) -> Option<Result<config::RawParams, BagError>> {
-    let m = messages.iter().find(|m| m.topic.ends_with("world/parameters"))?;
-    let bad = |e: &dyn std::fmt::Display| BagError::Encode(format!("{}: {e}", m.topic));
+    let m = messages.iter().find(|m| m.topic().ends_with("world/parameters"))?;
+    let bad = |e: &dyn std::fmt::Display| BagError::Encode(format!("{}: {e}", m.topic()));
     Some(
         decode::<StdString>(&m.data)
             .map_err(|e| bad(&e))
@@ -113,8 +167,9 @@ pub fn read_bag(dir: &Path) -> Result<BagContents, BagError> {
     let mut paths: BTreeMap<(u32, u32), [Vec<Cell>; 2]> = BTreeMap::new();
     let mut played = Vec::new();
     let mut rejected = usize::from(truncated);
+    let diag_topics = Seat::BOTH.map(|s| format!("/agents/{}/diagnostics", s.name()));
     for m in &messages {
-        let topic = m.topic.as_str();
+        let topic = m.topic();
         if topic.ends_with("/world/state") {
             match decode::<WorldState>(&m.data) {
                 Ok(s) if s.cells.len() == 2 && s.cells.iter().all(|&c| c >= 1 && usize::from(c) <= n_cells) => {
@@ -141,7 +196,7 @@ pub fn read_bag(dir: &Path) -> Result<BagContents, BagError> {
                 }
                 _ => rejected += 1,
             }
-        } else if let Some(seat) = Seat::BOTH.iter().position(|s| topic.ends_with(&format!("/agents/{}/diagnostics", s.name()))) {
+        } else if let Some(seat) = diag_topics.iter().position(|d| topic.ends_with(d.as_str())) {
             match decode::<AgentDiagnostics>(&m.data) {
                 Ok(d) => diags.add(seat, &d),
                 Err(_) => rejected += 1,

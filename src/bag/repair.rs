@@ -30,47 +30,21 @@ fn io(path: &Path, e: &dyn std::fmt::Display) -> BagError {
     BagError::Io { path: path.to_path_buf(), message: e.to_string() }
 }
 
-struct Kept {
-    topic: String,
-    type_name: String,
-    schema: String,
-    log_time: u64,
-    data: Vec<u8>,
-}
-
 /// Repairs the single-file bag in `dir`; see the module doc.
 pub fn repair(dir: &Path) -> Result<RepairReport, BagError> {
-    let meta_path = dir.join("metadata.yaml");
-    let meta_text = std::fs::read_to_string(&meta_path).map_err(|e| io(&meta_path, &e))?;
-    let meta: serde_yaml::Value = serde_yaml::from_str(&meta_text).map_err(|e| io(&meta_path, &e))?;
+    let (meta_path, meta) = super::read::load_metadata(dir)?;
     let info = &meta["rosbag2_bagfile_information"];
-    let files: Vec<&str> = info["relative_file_paths"].as_sequence().map(|v| v.iter().filter_map(|f| f.as_str()).collect()).unwrap_or_default();
+    let files = super::read::relative_files(info);
     let [file] = files.as_slice() else {
         return Err(io(&meta_path, &format!("relative_file_paths lists {} files; repair handles single-file bags", files.len())));
     };
     let path = dir.join(file);
     let bytes = std::fs::read(&path).map_err(|e| io(&path, &e))?;
     let complete = matches!(mcap::Summary::read(&bytes), Ok(Some(_)));
-    let mut kept = Vec::new();
-    let mut truncated = false;
-    for message in mcap::MessageStream::new(&bytes).map_err(|e| io(&path, &e))? {
-        let Ok(m) = message else {
-            truncated = true;
-            break;
-        };
-        let Some(schema) = m.channel.schema.as_ref() else {
-            return Err(io(&path, &format!("channel {} has no schema", m.channel.topic)));
-        };
-        if schema.encoding != "ros2msg" || m.channel.message_encoding != "cdr" {
-            return Err(io(&path, &format!("channel {}: {}/{} is not a ros2msg/cdr channel", m.channel.topic, schema.encoding, m.channel.message_encoding)));
-        }
-        kept.push(Kept {
-            topic: m.channel.topic.clone(),
-            type_name: schema.name.clone(),
-            schema: String::from_utf8_lossy(&schema.data).into_owned(),
-            log_time: m.log_time,
-            data: m.data.into_owned(),
-        });
+    let (kept, truncated) = super::read::messages_of(&bytes, &path)?;
+    drop(bytes);
+    if let Some(c) = kept.iter().map(|m| &m.channel).find(|c| c.schema_encoding != "ros2msg" || c.message_encoding != "cdr") {
+        return Err(io(&path, &format!("channel {}: {:?}/{:?} is not a ros2msg/cdr channel", c.topic, c.schema_encoding, c.message_encoding)));
     }
     let counted = info["message_count"].as_u64();
     if complete && !truncated && counted == Some(kept.len() as u64) {
@@ -90,8 +64,8 @@ pub fn repair(dir: &Path) -> Result<RepairReport, BagError> {
         originals.push(to);
     }
     let mut bag = BagWriter::create(dir, custom)?;
-    for k in &kept {
-        bag.write_serialized(&k.topic, (&k.type_name, &k.schema), k.log_time, &k.data)?;
+    for m in &kept {
+        bag.write_serialized(m.topic(), (&m.channel.type_name, &m.channel.schema), m.log_time, &m.data)?;
     }
     bag.finish()?;
     Ok(RepairReport::Repaired { messages: kept.len() as u64, truncated, originals })

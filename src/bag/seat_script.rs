@@ -44,7 +44,7 @@ impl SeatScript {
     pub fn from_messages(messages: &[RawMessage], seat: Seat) -> Self {
         let mut actions = BTreeMap::new();
         let mut rejected = 0;
-        for m in messages.iter().filter(|m| m.topic.ends_with("agents/action")) {
+        for m in messages.iter().filter(|m| m.topic().ends_with("agents/action")) {
             let Ok(a) = decode::<AgentAction>(&m.data) else {
                 rejected += 1;
                 continue;
@@ -52,7 +52,7 @@ impl SeatScript {
             if a.agent != seat.name() {
                 continue;
             }
-            let valid = (1..=5).contains(&a.r#move) && a.predicted_other_move <= 5 && a.run >= 1 && a.trial >= 1 && a.step >= 1;
+            let valid = a.validate_moves().is_ok() && a.run >= 1 && a.trial >= 1 && a.step >= 1;
             let recorded = Recorded { r#move: a.r#move, predicted_other_move: a.predicted_other_move };
             if !valid {
                 rejected += 1;
@@ -67,7 +67,7 @@ impl SeatScript {
             }
         }
         let mut corrected = 0;
-        for m in messages.iter().filter(|m| m.topic.ends_with("world/state")) {
+        for m in messages.iter().filter(|m| m.topic().ends_with("world/state")) {
             let Ok(st) = decode::<WorldState>(&m.data) else { continue };
             let Some(&executed) = st.last_moves.get(seat.index()) else { continue };
             if st.step < 2 || !(1..=5).contains(&executed) || st.last_moves.len() != Seat::BOTH.len() {
@@ -127,9 +127,14 @@ mod tests {
     use super::*;
     use crate::interface::encode;
 
+    fn raw(topic: &str, data: Vec<u8>) -> RawMessage {
+        let channel = std::sync::Arc::new(crate::bag::read::ChannelInfo { topic: topic.into(), ..Default::default() });
+        RawMessage { channel, log_time: 0, data }
+    }
+
     fn action(agent: &str, (run, trial, step): (u32, u32, u32), mv: u8) -> RawMessage {
         let a = AgentAction { agent: agent.into(), run, trial, step, r#move: mv, predicted_other_move: 2, ..Default::default() };
-        RawMessage { topic: "/agents/action".into(), type_name: String::new(), log_time: 0, data: encode(&a).unwrap() }
+        raw("/agents/action", encode(&a).unwrap())
     }
 
     fn state(run: u32, trial: u32, step: u32) -> WorldState {
@@ -167,7 +172,7 @@ mod tests {
 
     fn world_state(step: u32, white_last: u8) -> RawMessage {
         let s = WorldState { last_moves: vec![white_last, 5], ..state(1, 1, step) };
-        RawMessage { topic: "/world/state".into(), type_name: String::new(), log_time: 0, data: encode(&s).unwrap() }
+        raw("/world/state", encode(&s).unwrap())
     }
 
     #[test]

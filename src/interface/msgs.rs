@@ -14,10 +14,6 @@ pub trait RosMessage: Serialize + for<'de> Deserialize<'de> {
     const NAME: &'static str;
     /// The `.msg` text (also the MCAP `ros2msg` schema).
     const MSG_TEXT: &'static str;
-    /// `interactive_inference_msgs/msg/NAME`.
-    fn type_name() -> String {
-        format!("{PACKAGE}/msg/{}", Self::NAME)
-    }
 }
 
 /// `builtin_interfaces/Time`.
@@ -202,13 +198,19 @@ impl AgentAction {
                 self.agent, self.run, self.trial, self.step, e.run, e.trial, e.step
             )));
         }
+        self.validate_moves()?;
+        Ok(seat)
+    }
+
+    /// The move is 1..5 and the predicted partner move 0..5, whatever step it answers.
+    pub fn validate_moves(&self) -> Result<(), InterfaceError> {
         if !(1..=5).contains(&self.r#move) {
             return Err(reject(&format!("{}: move {} is not 1..5", self.agent, self.r#move)));
         }
         if self.predicted_other_move > 5 {
             return Err(reject(&format!("{}: predicted move {} is not 0..5", self.agent, self.predicted_other_move)));
         }
-        Ok(seat)
+        Ok(())
     }
 }
 

@@ -12,6 +12,10 @@ pub trait TypeName {
     const PACKAGE: &'static str;
     /// Type name.
     const NAME: &'static str;
+    /// The full ROS type, `PACKAGE/msg/NAME` (as in bags and `ros2 topic info`).
+    fn ros_type() -> String {
+        format!("{}/msg/{}", Self::PACKAGE, Self::NAME)
+    }
 }
 
 impl<T: super::RosMessage> TypeName for T {
@@ -196,6 +200,12 @@ pub const MAZE_FRAME: &str = "maze";
 /// The pose of a cell in [`MAZE_FRAME`].
 pub fn cell_pose(row: usize, col: usize) -> Pose {
     Pose { position: Point { x: col as f64, y: -(row as f64), z: 0.0 }, orientation: Quaternion::default() }
+}
+
+/// An agent standing on `cell`, as the world publishes it on `agents/<seat>/pose`.
+pub fn agent_pose(grid: &crate::maze::Grid, cell: crate::maze::Cell, stamp: Time) -> PoseStamped {
+    let (row, col) = grid.coords(cell);
+    PoseStamped { header: Header { stamp, frame_id: MAZE_FRAME.to_string() }, pose: cell_pose(row, col) }
 }
 
 /// Walls as a cube list, the buttons as cylinders, cell numbers as text.

@@ -79,12 +79,12 @@ pub struct ReplayReport {
 
 /// The messages of the selected topics; a topic not in the bag is an error naming it.
 pub fn select<'a>(messages: &'a [RawMessage], wanted: &[String], bag: &std::path::Path) -> Result<Vec<&'a RawMessage>, NodeError> {
-    let present: BTreeSet<&str> = messages.iter().map(|m| m.topic.as_str()).collect();
+    let present: BTreeSet<&str> = messages.iter().map(RawMessage::topic).collect();
     if let Some(missing) = wanted.iter().find(|t| !present.contains(t.as_str())) {
         let list: Vec<&str> = present.into_iter().collect();
         return Err(NodeError::Setup(format!("--topics {missing}: not in {} (it has {})", bag.display(), list.join(", "))));
     }
-    Ok(messages.iter().filter(|m| wanted.is_empty() || wanted.contains(&m.topic)).collect())
+    Ok(messages.iter().filter(|m| wanted.is_empty() || wanted.iter().any(|t| t == m.topic())).collect())
 }
 
 /// Replays `opts.bag`.
@@ -143,7 +143,7 @@ fn typed<T: TypeName + Serialize + DeserializeOwned + std::fmt::Debug + 'static>
 fn publisher_for(node: &mut Node, args: &RosArgs, name: &str, type_name: &str) -> Result<Option<Box<dyn Republish>>, NodeError> {
     macro_rules! by_type {
         ($($t:ty),*) => {
-            $(if type_name == format!("{}/msg/{}", <$t as TypeName>::PACKAGE, <$t as TypeName>::NAME) {
+            $(if type_name == <$t as TypeName>::ros_type() {
                 return typed::<$t>(node, args, name).map(Some);
             })*
         };
@@ -157,12 +157,12 @@ fn republish(messages: &[&RawMessage], opts: &ReplayOptions, args: &RosArgs) -> 
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
     let mut publishers: std::collections::BTreeMap<String, Option<Box<dyn Republish>>> = Default::default();
     for m in messages {
-        if !publishers.contains_key(&m.topic) {
-            let p = publisher_for(&mut node, args, &m.topic, &m.type_name)?;
+        if !publishers.contains_key(m.topic()) {
+            let p = publisher_for(&mut node, args, m.topic(), &m.channel.type_name)?;
             if p.is_none() {
-                log::warn!("{}: type {:?} is not one this package knows; not replayed", m.topic, m.type_name);
+                log::warn!("{}: type {:?} is not one this package knows; not replayed", m.topic(), m.channel.type_name);
             }
-            publishers.insert(m.topic.clone(), p);
+            publishers.insert(m.topic().to_string(), p);
         }
     }
     let executor = smol::Executor::new();
@@ -184,13 +184,13 @@ fn republish(messages: &[&RawMessage], opts: &ReplayOptions, args: &RosArgs) -> 
                 let offset = Duration::from_nanos(m.log_time.saturating_sub(t0)).div_f64(f);
                 smol::Timer::at(start + offset).await;
             }
-            match publishers.get(&m.topic).and_then(Option::as_ref) {
+            match publishers.get(m.topic()).and_then(Option::as_ref) {
                 Some(p) => match p.send(&m.data) {
                     Ok(()) => report.published += 1,
                     Err(e) => {
                         report.skipped += 1;
                         if report.skipped <= 10 {
-                            log::warn!("{}: recorded message not replayed: {e}", m.topic);
+                            log::warn!("{}: recorded message not replayed: {e}", m.topic());
                         }
                     }
                 },
@@ -329,7 +329,8 @@ mod tests {
     use super::*;
 
     fn raw(topic: &str) -> RawMessage {
-        RawMessage { topic: topic.into(), type_name: String::new(), log_time: 0, data: Vec::new() }
+        let channel = std::sync::Arc::new(crate::bag::read::ChannelInfo { topic: topic.into(), ..Default::default() });
+        RawMessage { channel, log_time: 0, data: Vec::new() }
     }
 
     #[test]
@@ -347,7 +348,7 @@ mod tests {
         let msgs = [raw("/a"), raw("/b"), raw("/a"), raw("/c")];
         let bag = std::path::Path::new("some/bag");
         assert_eq!(select(&msgs, &[], bag).unwrap().len(), 4);
-        let picked: Vec<&str> = select(&msgs, &["/a".into(), "/c".into()], bag).unwrap().iter().map(|m| m.topic.as_str()).collect();
+        let picked: Vec<&str> = select(&msgs, &["/a".into(), "/c".into()], bag).unwrap().iter().map(|m| m.topic()).collect();
         assert_eq!(picked, ["/a", "/a", "/c"]);
         let e = select(&msgs, &["/nope".into()], bag).unwrap_err().to_string();
         assert!(e.contains("/nope") && e.contains("some/bag") && e.contains("/a, /b, /c"), "{e}");

@@ -10,7 +10,7 @@ use crate::dyad::world::World;
 use crate::dyad::{DrawSource, Experiment};
 use crate::error::{NodeError, SimError};
 use crate::interface::msgs::Expectation;
-use crate::interface::std_types::{cell_pose, maze_markers, Header, MarkerArray, PoseStamped, StdString, MAZE_FRAME};
+use crate::interface::std_types::{agent_pose, maze_markers, MarkerArray, PoseStamped, StdString};
 use crate::interface::{AgentAction, AgentDiagnostics, MazeLayout, TrialOutcome, WorldState};
 use crate::interface::to_rows::{Diagnostics, PlayedTrial};
 use crate::maze::{Cell, Move, Seat};
@@ -262,9 +262,8 @@ async fn play_trial(
         let sent = Instant::now();
         state_pub.publish(state).map_err(|e| io(&format!("{e:?}")))?;
         for (seat, pose_pub) in Seat::BOTH.iter().zip(pose_pubs) {
-            let (r, c) = exp.maze.grid.coords(Cell::from_index(world.cell(*seat)));
-            let header = Header { stamp: super::now_stamp(), frame_id: MAZE_FRAME.to_string() };
-            pose_pub.publish(PoseStamped { header, pose: cell_pose(r, c) }).map_err(|e| io(&format!("{e:?}")))?;
+            let pose = agent_pose(&exp.maze.grid, Cell::from_index(world.cell(*seat)), super::now_stamp());
+            pose_pub.publish(pose).map_err(|e| io(&format!("{e:?}")))?;
         }
         let expect = Expectation { agents: &names, n_cells: exp.maze.grid.n_cells(), run: run as u32, trial: trial as u32, step: t as u32 + 1 };
         let mut moves: [Option<Move>; 2] = [None, None];
