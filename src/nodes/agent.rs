@@ -257,6 +257,8 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
             finished = key;
             next_trial = key.1 + 1;
         }
+        // The last actions and diagnostics must reach the world and recorders (or be repaired).
+        super::linger_for_delivery().await;
         Ok(())
     }))
 }

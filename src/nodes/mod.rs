@@ -94,6 +94,19 @@ pub fn topic<T: TypeName>(node: &Node, args: &RosArgs, topic: &str, qos: &QosPro
         .map_err(|e| NodeError::Setup(format!("topic {target}: {e}")))
 }
 
+/// How long a participant stays after its last publication, and how long readers wait for
+/// samples that trail the end of a run. A reliable sample lost on the way is repaired only after
+/// the writer's next heartbeat (every 100 ms in RustDDS while samples are unacknowledged), and
+/// a reader delivers in order, so one lost sample holds back all later ones. A writer that
+/// leaves at once can therefore take a whole trial of samples with it.
+pub const DELIVERY_GRACE: std::time::Duration = std::time::Duration::from_millis(500);
+
+/// Stays matched for [`DELIVERY_GRACE`], so that lost samples are repaired before the
+/// participant goes away.
+pub async fn linger_for_delivery() {
+    smol::Timer::after(DELIVERY_GRACE).await;
+}
+
 /// How a topic is offered and read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TopicQos {

@@ -145,8 +145,8 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                 smol::Timer::after(Duration::from_micros(500)).await;
             }
         }
-        // The agents' last diagnostics may trail the final outcome a little.
-        smol::Timer::after(Duration::from_millis(100)).await;
+        // The agents' last diagnostics may trail the final outcome (a repaired sample).
+        smol::Timer::after(2 * super::DELIVERY_GRACE).await;
         for (sub, name) in diags.iter().zip(&diag_names) {
             drain(sub, &full(name), &mut bag)?;
         }

@@ -197,8 +197,7 @@ fn republish(messages: &[&RawMessage], opts: &ReplayOptions, args: &RosArgs) -> 
                 None => report.skipped += 1,
             }
         }
-        // Reliable delivery of the last samples before the participant goes away.
-        smol::Timer::after(Duration::from_millis(300)).await;
+        super::linger_for_delivery().await;
         Ok(())
     }))?;
     Ok(report)
@@ -319,6 +318,7 @@ fn play_seat(script: &SeatScript, (recorded, recorded_exp): (&RawParams, &Experi
             }
         }
         report.outcomes = outcomes.len();
+        super::linger_for_delivery().await;
         Ok(())
     }))?;
     Ok(report)

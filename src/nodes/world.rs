@@ -192,8 +192,9 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
             wall.as_secs_f64()
         );
         log::info!("{}", timing.replace('\n', "  "));
-        // Diagnostics may trail the last actions a little: give them a moment.
-        let until = Instant::now() + Duration::from_millis(500);
+        // Diagnostics may trail the last actions (a repaired sample): the agents linger for
+        // DELIVERY_GRACE, so wait at most twice that.
+        let until = Instant::now() + 2 * super::DELIVERY_GRACE;
         while !diags.complete(&played) && Instant::now() < until {
             drain(&mut diags, &diag_subs);
             smol::Timer::after(Duration::from_millis(5)).await;
@@ -206,7 +207,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
             std::fs::write(dir.join("timing.txt"), &timing).map_err(|e| io(&e))?;
         }
         // Let the last outcome reach the agents before the participant goes away.
-        smol::Timer::after(Duration::from_millis(200)).await;
+        super::linger_for_delivery().await;
         Ok(())
     }))
 }
