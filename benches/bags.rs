@@ -21,10 +21,12 @@ fn main() {
     let cfg = config::load(&path).expect("config");
     let exp = &cfg.experiment;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
-    let records = pool.install(|| run_batch(exp, cfg.raw.seed, cfg.raw.runs, |_, recs| recs.to_vec(), || {})).expect("batch");
+    let records =
+        pool.install(|| run_batch(exp, cfg.raw.seed, cfg.raw.runs, |_, recs| recs.to_vec(), || {})).expect("batch");
     let runs: Vec<_> = records.into_iter().enumerate().map(|(i, r)| (i + 1, r)).collect();
     let library = planning_library(&exp.plans, false);
-    let tables = [policy_table(&library, Seat::White).expect("table"), policy_table(&library, Seat::Grey).expect("table")];
+    let tables =
+        [policy_table(&library, Seat::White).expect("table"), policy_table(&library, Seat::Grey).expect("table")];
     let ids: Vec<Vec<u16>> = tables.iter().map(|t| (0..t.len()).map(|k| t.id(k)).collect()).collect();
     let mut custom = BTreeMap::new();
     custom.insert("config".to_string(), serde_yaml::to_string(&cfg.raw).expect("yaml"));
@@ -62,7 +64,10 @@ fn main() {
     let trials = runs.len() * exp.trials;
     println!("write bag: {trials} trials, {:.1} MB: median {:.3} s", bytes as f64 / 1e6, median(writes).as_secs_f64());
     println!("read bag into trials.csv (analyze): median {:.3} s", median(reads).as_secs_f64());
-    println!("checkpoint after one trial (MCAP tail + metadata.yaml): median {:.0} µs", median(checkpoints).as_secs_f64() * 1e6);
+    println!(
+        "checkpoint after one trial (MCAP tail + metadata.yaml): median {:.0} µs",
+        median(checkpoints).as_secs_f64() * 1e6
+    );
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&ck_dir);
 }

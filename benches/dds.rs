@@ -27,8 +27,12 @@ fn main() {
                 .spawn()
                 .expect("node starts")
         };
-        let mut agents = [spawn(env!("CARGO_BIN_EXE_agent_node"), &["seat:=white".into()]), spawn(env!("CARGO_BIN_EXE_agent_node"), &["seat:=grey".into()])];
-        let status = spawn(env!("CARGO_BIN_EXE_world_node"), &[format!("out:={}", out.display())]).wait().expect("world runs");
+        let mut agents = [
+            spawn(env!("CARGO_BIN_EXE_agent_node"), &["seat:=white".into()]),
+            spawn(env!("CARGO_BIN_EXE_agent_node"), &["seat:=grey".into()]),
+        ];
+        let status =
+            spawn(env!("CARGO_BIN_EXE_world_node"), &[format!("out:={}", out.display())]).wait().expect("world runs");
         for a in &mut agents {
             let _ = a.wait();
         }

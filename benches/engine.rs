@@ -37,7 +37,9 @@ fn decisions(c: &mut Criterion) {
     let mut ws = Workspace::default();
     let state = [setup.start.index(), model.true_context.index(), exp.agent(Seat::Grey).start.index()];
     let first = StepInput { t: 0, observations: &[0; 4], process_state: &state, previous: None, history: &[] };
-    c.bench_function("decision/sim2_leader/trial1_step1", |b| b.iter(|| decide(&model.model, black_box(&first), &mut ws)));
+    c.bench_function("decision/sim2_leader/trial1_step1", |b| {
+        b.iter(|| decide(&model.model, black_box(&first), &mut ws))
+    });
     // A mid-trial step (t = 3) of a seeded trial of the same experiment: the leader is on
     // its long route with one or more plans still allowed.
     let mut one = exp.clone();

@@ -12,7 +12,13 @@ use std::time::Instant;
 
 fn main() {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
-    let files = ["sim1_leaderless.yaml", "sim1_no_interactive_inference.yaml", "sim2_leader_red.yaml", "sim2_leader_blue.yaml", "sim2_no_epistemic.yaml"];
+    let files = [
+        "sim1_leaderless.yaml",
+        "sim1_no_interactive_inference.yaml",
+        "sim2_leader_red.yaml",
+        "sim2_leader_blue.yaml",
+        "sim2_no_epistemic.yaml",
+    ];
     let mut total = 0.0;
     let mut bytes = 0usize;
     for f in files {
@@ -21,12 +27,21 @@ fn main() {
         let exp = &cfg.experiment;
         let classes = [plan_classes(exp, Seat::White), plan_classes(exp, Seat::Grey)];
         let start = Instant::now();
-        let rows = pool.install(|| {
-            run_batch(exp, cfg.raw.seed, cfg.raw.runs, |r, recs| {
-                recs.iter().map(|t| trials_csv::row_line(&trial_metrics(exp, r, t, &classes))).collect::<String>()
-            }, || {})
-        })
-        .expect("batch");
+        let rows = pool
+            .install(|| {
+                run_batch(
+                    exp,
+                    cfg.raw.seed,
+                    cfg.raw.runs,
+                    |r, recs| {
+                        recs.iter()
+                            .map(|t| trials_csv::row_line(&trial_metrics(exp, r, t, &classes)))
+                            .collect::<String>()
+                    },
+                    || {},
+                )
+            })
+            .expect("batch");
         let secs = start.elapsed().as_secs_f64();
         bytes += rows.iter().map(String::len).sum::<usize>();
         total += secs;

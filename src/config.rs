@@ -191,16 +191,15 @@ pub struct ExperimentConfig {
 
 /// Reads, parses and validates a config file.
 pub fn load(path: &Path) -> Result<ExperimentConfig, ConfigError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|source| ConfigError::Read { file: path.to_path_buf(), source })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|source| ConfigError::Read { file: path.to_path_buf(), source })?;
     parse(path, &text)
 }
 
 /// Parses and validates config text (`path` only names it in errors).
 pub fn parse(path: &Path, text: &str) -> Result<ExperimentConfig, ConfigError> {
     let parse_err = |message: String| ConfigError::Parse { file: path.to_path_buf(), message };
-    let sections: BTreeMap<String, NodeSection> =
-        serde_yaml::from_str(text).map_err(|e| parse_err(e.to_string()))?;
+    let sections: BTreeMap<String, NodeSection> = serde_yaml::from_str(text).map_err(|e| parse_err(e.to_string()))?;
     if sections.len() != 1 {
         let keys: Vec<&String> = sections.keys().collect();
         return Err(parse_err(format!(

@@ -160,7 +160,12 @@ pub fn metrics_from_views(
 }
 
 /// Computes the metrics of one trial of an offline run.
-pub fn trial_metrics(exp: &Experiment, run: usize, record: &TrialRecord, classes: &[Vec<PlanClass>; 2]) -> TrialMetrics {
+pub fn trial_metrics(
+    exp: &Experiment,
+    run: usize,
+    record: &TrialRecord,
+    classes: &[Vec<PlanClass>; 2],
+) -> TrialMetrics {
     let views = [0, 1].map(|i| {
         let steps = &record.play.steps[i];
         let mut path: Vec<Cell> = steps.iter().map(|s| Cell::from_index(s.state[factor::OWN])).collect();

@@ -65,11 +65,7 @@ pub fn entropy_bits(p: &[f64]) -> f64 {
 /// `KL(p ‖ q) = Σ p ln(p / q)` in nats, with `0 ln 0 = 0` (MODEL.md M4); infinite when `q`
 /// lacks mass that `p` has.
 pub fn kl_divergence(p: &[f64], q: &[f64]) -> f64 {
-    p.iter()
-        .zip(q)
-        .filter(|(&a, _)| a > 0.0)
-        .map(|(&a, &b)| a * (a / b).ln())
-        .sum()
+    p.iter().zip(q).filter(|(&a, _)| a > 0.0).map(|(&a, &b)| a * (a / b).ln()).sum()
 }
 
 /// Dot product over the common length, with four independent accumulators so the additions

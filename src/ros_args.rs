@@ -160,7 +160,9 @@ mod tests {
     fn overrides_reach_the_validated_experiment_and_bad_ones_name_the_key() {
         let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("config/sim2_leader_red.yaml");
         let text = std::fs::read_to_string(&file).unwrap();
-        let merged = apply_overrides(&file, &text, &[("white.alpha".into(), "32.0".into()), ("trials".into(), "5".into())]).unwrap();
+        let merged =
+            apply_overrides(&file, &text, &[("white.alpha".into(), "32.0".into()), ("trials".into(), "5".into())])
+                .unwrap();
         let cfg = config::parse(&file, &merged).unwrap();
         assert_eq!(cfg.experiment.agents[0].precision.alpha, 32.0);
         assert_eq!(cfg.experiment.trials, 5);

@@ -64,7 +64,11 @@ pub struct TrialSummary {
 }
 
 fn mean(v: &[f64]) -> f64 {
-    if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
+    if v.is_empty() {
+        f64::NAN
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
 }
 
 fn std(v: &[f64]) -> f64 {
@@ -143,7 +147,8 @@ pub fn summarize(rows: &[TrialRow]) -> Vec<TrialSummary> {
 /// Mean of a per-trial statistic over trials `first..=last` (clamped to what exists),
 /// weighting every trial equally.
 pub fn block_mean(summaries: &[TrialSummary], first: usize, last: usize, f: impl Fn(&TrialSummary) -> f64) -> f64 {
-    let v: Vec<f64> = summaries.iter().filter(|s| s.trial >= first && s.trial <= last).map(f).filter(|v| v.is_finite()).collect();
+    let v: Vec<f64> =
+        summaries.iter().filter(|s| s.trial >= first && s.trial <= last).map(f).filter(|v| v.is_finite()).collect();
     mean(&v)
 }
 

@@ -26,7 +26,12 @@ fn both_readers_decode_the_offline_bag_to_what_the_run_produced() {
     let out = std::env::temp_dir().join(format!("ii-bag-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     simulate_with_bag(&out);
-    let read = Command::new(python()).arg(root().join("tests/peers/read_bag.py")).arg(out.join("bag")).arg(root().join("msg")).output().unwrap();
+    let read = Command::new(python())
+        .arg(root().join("tests/peers/read_bag.py"))
+        .arg(out.join("bag"))
+        .arg(root().join("msg"))
+        .output()
+        .unwrap();
     assert!(read.status.success(), "{}", String::from_utf8_lossy(&read.stderr));
     let v: serde_json::Value = serde_json::from_slice(&read.stdout).expect("reader JSON");
     assert_eq!(v["rosbags"], v["mcap"], "the two readers disagree");
@@ -46,7 +51,8 @@ fn both_readers_decode_the_offline_bag_to_what_the_run_produced() {
     let markers = r["markers"].as_array().unwrap();
     assert!(markers.iter().any(|m| m[0] == "walls" && m[4].as_u64() > Some(0)), "no wall cubes: {markers:?}");
     // Every pose is the state's cell, placed as the world places it.
-    let maze = interactive_inference::config::load(&root().join("config/sim2_leader_red.yaml")).unwrap().experiment.maze;
+    let maze =
+        interactive_inference::config::load(&root().join("config/sim2_leader_red.yaml")).unwrap().experiment.maze;
     for (i, seat) in ["white", "grey"].iter().enumerate() {
         let poses: Vec<&serde_json::Value> = r["poses"].as_array().unwrap().iter().filter(|p| p[0] == *seat).collect();
         let states = r["states"].as_array().unwrap();
@@ -71,7 +77,10 @@ fn both_readers_decode_the_offline_bag_to_what_the_run_produced() {
     let diags = r["first_steps"].as_array().unwrap();
     assert_eq!(diags.len(), firsts.len());
     for d in diags {
-        let s = firsts.iter().find(|s| s["agent"] == d[0] && s["run"] == d[1] && s["trial"] == d[2]).expect("matching step");
+        let s = firsts
+            .iter()
+            .find(|s| s["agent"] == d[0] && s["run"] == d[1] && s["trial"] == d[2])
+            .expect("matching step");
         assert_eq!(d[5], s["belief_context"]);
         assert_eq!(d[6], s["allowed"]);
         assert_eq!(d[7], s["g"]);
@@ -85,7 +94,8 @@ fn metadata_has_every_field_rosbag2_requires() {
     let _ = std::fs::remove_dir_all(&out);
     simulate_with_bag(&out);
     let bag = out.join("bag");
-    let meta: serde_yaml::Value = serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
+    let meta: serde_yaml::Value =
+        serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
     let info = &meta["rosbag2_bagfile_information"];
     let get = |path: &[&str]| -> serde_yaml::Value {
         let mut v = info.clone();
@@ -146,7 +156,14 @@ fn analyze_of_a_simulated_bag_equals_summarize_of_the_same_run() {
     let bin = env!("CARGO_BIN_EXE_interactive_inference");
     assert!(Command::new(bin).env("RUST_LOG", "warn").arg("summarize").arg(&out).output().unwrap().status.success());
     let analyzed = out.join("analysis");
-    let a = Command::new(bin).env("RUST_LOG", "warn").arg("analyze").arg(out.join("bag")).arg("--out").arg(&analyzed).output().unwrap();
+    let a = Command::new(bin)
+        .env("RUST_LOG", "warn")
+        .arg("analyze")
+        .arg(out.join("bag"))
+        .arg("--out")
+        .arg(&analyzed)
+        .output()
+        .unwrap();
     assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
     for f in ["trials.csv", "summary.csv"] {
         assert_eq!(
@@ -165,7 +182,12 @@ fn the_analysis_example_loads_a_bag_into_pandas_and_plots_the_beliefs() {
     let _ = std::fs::remove_dir_all(&out);
     simulate_with_bag(&out);
     let png = out.join("beliefs.png");
-    let run = Command::new(python()).arg(root().join("launch_scripts/bag_beliefs.py")).arg(out.join("bag")).arg(&png).output().unwrap();
+    let run = Command::new(python())
+        .arg(root().join("launch_scripts/bag_beliefs.py"))
+        .arg(out.join("bag"))
+        .arg(&png)
+        .output()
+        .unwrap();
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let table = String::from_utf8_lossy(&run.stdout);
     assert!(table.contains("prior_RR") && table.contains("white") && table.contains("grey"), "{table}");
@@ -183,7 +205,13 @@ fn chunked_compressed_bags_without_custom_data_analyze_like_the_original() {
     let original = common::dds::analyze_bag(&out.join("bag"), &out.join("a0"));
     for compression in ["zstd", "lz4"] {
         let copy = out.join(format!("bag_{compression}"));
-        let status = Command::new(python()).arg(root().join("tests/peers/rechunk_bag.py")).arg(out.join("bag")).arg(&copy).arg(compression).status().unwrap();
+        let status = Command::new(python())
+            .arg(root().join("tests/peers/rechunk_bag.py"))
+            .arg(out.join("bag"))
+            .arg(&copy)
+            .arg(compression)
+            .status()
+            .unwrap();
         assert!(status.success());
         let meta = std::fs::read_to_string(copy.join("metadata.yaml")).unwrap();
         assert!(!meta.contains("custom_data"), "the copy must lack custom_data");
@@ -198,13 +226,17 @@ fn chunked_compressed_bags_without_custom_data_analyze_like_the_original() {
     std::fs::create_dir_all(&bare).unwrap();
     let meta = std::fs::read_to_string(out.join("bag_zstd/metadata.yaml")).unwrap();
     std::fs::write(bare.join("metadata.yaml"), meta).unwrap();
-    let mut w = mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(bare.join("bag_0.mcap")).unwrap())).unwrap();
+    let mut w =
+        mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(bare.join("bag_0.mcap")).unwrap())).unwrap();
     w.finish().unwrap();
     drop(w);
     let a = Command::new(env!("CARGO_BIN_EXE_interactive_inference")).arg("analyze").arg(&bare).output().unwrap();
     assert_eq!(a.status.code(), Some(2));
     let err = String::from_utf8_lossy(&a.stderr);
-    assert!(err.contains("metadata.yaml") && err.contains("custom_data.config") && err.contains("/world/parameters"), "{err}");
+    assert!(
+        err.contains("metadata.yaml") && err.contains("custom_data.config") && err.contains("/world/parameters"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -238,7 +270,8 @@ fn repair_makes_a_cut_bag_open_in_both_readers_with_every_complete_record() {
     // Nothing is lost: the originals stay beside it, and the metadata counts the file.
     assert_eq!(std::fs::read(bag.join("bag_0.mcap.broken")).unwrap().len(), bytes.len() * 3 / 5 + 7);
     assert!(bag.join("metadata.yaml.broken").exists());
-    let meta: serde_yaml::Value = serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
+    let meta: serde_yaml::Value =
+        serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
     assert_eq!(meta["rosbag2_bagfile_information"]["message_count"].as_u64(), Some(complete));
     assert!(meta["rosbag2_bagfile_information"]["custom_data"]["config"].as_str().is_some(), "custom_data kept");
 }

@@ -13,7 +13,13 @@ fn bin() -> Command {
 }
 
 fn ok(out: Output) -> String {
-    assert!(out.status.success(), "exit {:?}\nstdout:\n{}\nstderr:\n{}", out.status, String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
@@ -33,11 +39,22 @@ fn simulate(config: &str, out: &Path, extra: &[&str]) -> String {
 #[test]
 fn simulate_is_byte_identical_whatever_the_thread_count() {
     let (a, b) = (tmp("t1"), tmp("t2"));
-    simulate("sim2_leader_red.yaml", &a, &["--runs", "7", "--trials", "4", "--seed", "42", "--steps", "--threads", "1"]);
-    simulate("sim2_leader_red.yaml", &b, &["--runs", "7", "--trials", "4", "--seed", "42", "--steps", "--threads", "2"]);
+    simulate(
+        "sim2_leader_red.yaml",
+        &a,
+        &["--runs", "7", "--trials", "4", "--seed", "42", "--steps", "--threads", "1"],
+    );
+    simulate(
+        "sim2_leader_red.yaml",
+        &b,
+        &["--runs", "7", "--trials", "4", "--seed", "42", "--steps", "--threads", "2"],
+    );
     let sweep = std::fs::read_to_string(a.join("signalling_sweep.csv")).unwrap();
     assert_eq!(sweep.lines().count(), 1 + 14, "the leader's sweep over MODEL.md §13.2's grid");
-    assert!(sweep.contains("-145.961") || sweep.lines().any(|l| l.starts_with("0.3,") && l.contains(",-145.96")), "{sweep}");
+    assert!(
+        sweep.contains("-145.961") || sweep.lines().any(|l| l.starts_with("0.3,") && l.contains(",-145.96")),
+        "{sweep}"
+    );
     let figs = a.join("figures");
     ok(bin().arg("plot").arg(&a).arg("--out").arg(&figs).output().unwrap());
     assert!(std::fs::read_to_string(figs.join("signalling_sweep.svg")).unwrap().contains("<svg"));
@@ -48,7 +65,20 @@ fn simulate_is_byte_identical_whatever_the_thread_count() {
     let csv = std::fs::read_to_string(a.join("trials.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 7 * 4);
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
-    for col in ["run", "trial", "outcome", "white_path", "grey_path", "white_class", "grey_class", "kl_step2", "white_b1", "white_entropy", "grey_b4", "grey_entropy"] {
+    for col in [
+        "run",
+        "trial",
+        "outcome",
+        "white_path",
+        "grey_path",
+        "white_class",
+        "grey_class",
+        "kl_step2",
+        "white_b1",
+        "white_entropy",
+        "grey_b4",
+        "grey_entropy",
+    ] {
         assert!(header.contains(&col), "missing column {col}");
     }
     let first: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
@@ -57,7 +87,8 @@ fn simulate_is_byte_identical_whatever_the_thread_count() {
     let line: serde_json::Value = serde_json::from_str(steps.lines().next().unwrap()).unwrap();
     assert_eq!(line["allowed"].as_array().unwrap().len(), 25);
     assert!((line["g"][20].as_f64().unwrap() + 146.732).abs() < 1e-3, "leader G21 at t=1");
-    let manifest: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.join("manifest.json")).unwrap()).unwrap();
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(manifest["seed"], 42);
     assert_eq!(manifest["runs"], 7);
     assert_eq!(manifest["config"]["experiment"], "sim2_leader_red");
@@ -78,7 +109,16 @@ fn summarize_and_plot_a_batch() {
     assert_eq!(summary.lines().count(), 1 + 6);
     let figs = d.join("figures");
     let listed = ok(bin().arg("plot").arg(&d).arg("--out").arg(&figs).output().unwrap());
-    for name in ["beliefs", "outcomes", "kl", "strategies", "success_histogram", "outcome_grid", "epistemic_vs_pragmatic", "policy_values"] {
+    for name in [
+        "beliefs",
+        "outcomes",
+        "kl",
+        "strategies",
+        "success_histogram",
+        "outcome_grid",
+        "epistemic_vs_pragmatic",
+        "policy_values",
+    ] {
         let svg = std::fs::read_to_string(figs.join(format!("{name}.svg"))).unwrap();
         assert!(svg.contains("<svg") && svg.contains("<text"), "{name}.svg has no text");
         let png = std::fs::read(figs.join(format!("{name}.png"))).unwrap();
@@ -108,7 +148,11 @@ fn policy_values_prints_the_fig_s5_table_and_the_sweep() {
     assert!(out.contains("-146.732") && out.contains("0.840922") && out.contains("W = 0.421559"), "{out}");
     let out = ok(bin().args(["policy-values", "--agent", "1", "--sweep", "--config"]).arg(&cfg).output().unwrap());
     assert!(out.contains("-145.961") && out.contains("-145.556"), "{out}");
-    let out = ok(bin().args(["policy-values", "--agent", "2", "--belief", "0.7,0,0,0.3", "--config"]).arg(&cfg).output().unwrap());
+    let out = ok(bin()
+        .args(["policy-values", "--agent", "2", "--belief", "0.7,0,0,0.3", "--config"])
+        .arg(&cfg)
+        .output()
+        .unwrap());
     assert!(out.contains("goal blue"), "{out}");
 }
 
@@ -125,7 +169,11 @@ fn bad_input_gets_a_clear_error_and_no_panic() {
     assert!(!err.contains("panicked"));
     let out = bin().arg("summarize").arg(d.join("nothing-here")).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
-    let out = bin().args(["policy-values", "--agent", "3", "--config"]).arg(common::config("sim1_leaderless.yaml")).output().unwrap();
+    let out = bin()
+        .args(["policy-values", "--agent", "3", "--config"])
+        .arg(common::config("sim1_leaderless.yaml"))
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2));
     std::fs::write(d.join("trials.csv"), "run,trial\n1,x\n").unwrap();
     let out = bin().arg("summarize").arg(&d).output().unwrap();

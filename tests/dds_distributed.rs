@@ -19,7 +19,14 @@ fn distributed_equals_offline(config: &str, domain: u16, runs: &str, trials: &st
     let mut nodes = Killer(vec![
         node(env!("CARGO_BIN_EXE_agent_node"), domain, &cfg, &[r.clone(), t.clone(), "seat:=white".into()], LOG, false),
         node(env!("CARGO_BIN_EXE_agent_node"), domain, &cfg, &[r.clone(), t.clone(), "seat:=grey".into()], LOG, false),
-        node(env!("CARGO_BIN_EXE_world_node"), domain, &cfg, &[r, t, format!("out:={}", out.join("dds").display())], LOG, false),
+        node(
+            env!("CARGO_BIN_EXE_world_node"),
+            domain,
+            &cfg,
+            &[r, t, format!("out:={}", out.join("dds").display())],
+            LOG,
+            false,
+        ),
     ]);
     for n in &mut nodes.0 {
         finish(n, Duration::from_secs(120));
@@ -35,7 +42,8 @@ fn distributed_equals_offline(config: &str, domain: u16, runs: &str, trials: &st
     }
     assert_eq!(dds, off);
     let off: Vec<&str> = off.lines().collect();
-    let outcomes: std::collections::BTreeSet<&str> = off.iter().skip(1).map(|l| l.split(',').nth(2).unwrap_or("")).collect();
+    let outcomes: std::collections::BTreeSet<&str> =
+        off.iter().skip(1).map(|l| l.split(',').nth(2).unwrap_or("")).collect();
     eprintln!("{config}: outcomes {outcomes:?}");
 }
 

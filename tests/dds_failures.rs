@@ -11,7 +11,14 @@ use std::time::Duration;
 fn node(bin: &str, domain: u16, params: &[String]) -> Child {
     // Only the world's log is read (to know when it starts); nobody drains the others.
     let is_world = bin.ends_with("world_node");
-    common::dds::node(bin, domain, &root().join("config/sim2_leader_red.yaml"), params, "info,rustdds=off,ros2_client=off", is_world)
+    common::dds::node(
+        bin,
+        domain,
+        &root().join("config/sim2_leader_red.yaml"),
+        params,
+        "info,rustdds=off,ros2_client=off",
+        is_world,
+    )
 }
 
 /// Blocks until the world has matched both agents and started playing (its log says so).
@@ -57,7 +64,8 @@ fn a_killed_agent_becomes_recorded_failures_and_is_seated_again_when_it_returns(
     assert_eq!(std::fs::read_to_string(out.join("trials.csv")).unwrap().lines().count(), 15);
     let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 14, "every trial is recorded:\n{csv}");
-    let timed_out: Vec<usize> = rows.iter().enumerate().filter(|(_, r)| r[4] == "timeout: grey").map(|(i, _)| i + 1).collect();
+    let timed_out: Vec<usize> =
+        rows.iter().enumerate().filter(|(_, r)| r[4] == "timeout: grey").map(|(i, _)| i + 1).collect();
     assert!(!timed_out.is_empty(), "the crash left no recorded failure:\n{csv}");
     assert!(rows.iter().filter(|r| r[4] == "timeout: grey").all(|r| r[2] == "fail"));
     let last_timeout = *timed_out.last().unwrap();
@@ -115,7 +123,11 @@ fn an_interrupted_world_writes_the_trials_it_completed() {
     let mut nodes = Killer(vec![
         node(env!("CARGO_BIN_EXE_agent_node"), domain, &[p("runs:=1"), p("trials:=30"), p("seat:=white")]),
         node(env!("CARGO_BIN_EXE_agent_node"), domain, &[p("runs:=1"), p("trials:=30"), p("seat:=grey")]),
-        node(env!("CARGO_BIN_EXE_world_node"), domain, &[p("runs:=1"), p("trials:=30"), p("step_period:=0.02"), format!("out:={}", out.join("world").display())]),
+        node(
+            env!("CARGO_BIN_EXE_world_node"),
+            domain,
+            &[p("runs:=1"), p("trials:=30"), p("step_period:=0.02"), format!("out:={}", out.join("world").display())],
+        ),
     ]);
     wait_until_started(&mut nodes.0[2]);
     std::thread::sleep(Duration::from_millis(1500));
@@ -127,7 +139,8 @@ fn an_interrupted_world_writes_the_trials_it_completed() {
     let rows = played.lines().count() - 1;
     assert!((1..30).contains(&rows), "the signal was meant to land mid-session: {rows} trials");
     // The trials it kept are the run's trials, byte for byte.
-    let offline = common::dds::offline_trials(&root().join("config/sim2_leader_red.yaml"), "1", "30", &out.join("offline"));
+    let offline =
+        common::dds::offline_trials(&root().join("config/sim2_leader_red.yaml"), "1", "30", &out.join("offline"));
     let expected: Vec<&str> = offline.lines().take(rows + 1).collect();
     assert_eq!(played.lines().collect::<Vec<_>>(), expected);
 }

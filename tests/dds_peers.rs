@@ -36,7 +36,12 @@ fn an_observer_decodes_every_topic() {
     spawn_agents(&mut all, domain, &common);
     let mut world = common.to_vec();
     world.push(format!("out:={}", out.display()));
-    all.0.push(rust_node_logging(env!("CARGO_BIN_EXE_world_node"), domain, &world, "info,rustdds=error,ros2_client=off"));
+    all.0.push(rust_node_logging(
+        env!("CARGO_BIN_EXE_world_node"),
+        domain,
+        &world,
+        "info,rustdds=error,ros2_client=off",
+    ));
     let summary = finish(&mut all.0[0], Duration::from_secs(90));
     for c in all.0.iter_mut().skip(1) {
         finish(c, Duration::from_secs(30));
@@ -66,8 +71,10 @@ fn an_observer_decodes_every_topic() {
         rosout.iter().any(|r| r["name"] == "maze_world" && r["msg"].as_str().unwrap_or("").contains("step_round_trip_median_us")),
         "no /rosout record from the world: {rosout:?}"
     );
-    let world_outcomes: Vec<String> = csv.lines().skip(1).map(|l| l.split(',').nth(2).unwrap_or("").to_string()).collect();
-    let seen: Vec<String> = v["outcomes"].as_array().unwrap().iter().map(|o| o["outcome"].as_str().unwrap_or("").to_string()).collect();
+    let world_outcomes: Vec<String> =
+        csv.lines().skip(1).map(|l| l.split(',').nth(2).unwrap_or("").to_string()).collect();
+    let seen: Vec<String> =
+        v["outcomes"].as_array().unwrap().iter().map(|o| o["outcome"].as_str().unwrap_or("").to_string()).collect();
     assert_eq!(seen, world_outcomes);
 }
 
@@ -76,9 +83,16 @@ fn a_stand_in_peer_takes_the_white_seat_and_the_grey_agent_follows_it_to_red() {
     start_isolated_check();
     let domain = 72;
     let out = std::env::temp_dir().join(format!("ii-peers-seat-{}", std::process::id()));
-    let mut all = Killer(vec![peer(domain, &["seat", "--seat", "white", "--path", "UULLD", "--trials", "10", "--timeout", "60"])]);
+    let mut all = Killer(vec![peer(
+        domain,
+        &["seat", "--seat", "white", "--path", "UULLD", "--trials", "10", "--timeout", "60"],
+    )]);
     all.0.push(rust_node(env!("CARGO_BIN_EXE_agent_node"), domain, &[p("runs:=1"), p("trials:=10"), p("seat:=grey")]));
-    all.0.push(rust_node(env!("CARGO_BIN_EXE_world_node"), domain, &[p("runs:=1"), p("trials:=10"), format!("out:={}", out.display())]));
+    all.0.push(rust_node(
+        env!("CARGO_BIN_EXE_world_node"),
+        domain,
+        &[p("runs:=1"), p("trials:=10"), format!("out:={}", out.display())],
+    ));
     let summary = finish(&mut all.0[0], Duration::from_secs(90));
     for c in all.0.iter_mut().skip(1) {
         finish(c, Duration::from_secs(30));
@@ -90,7 +104,10 @@ fn a_stand_in_peer_takes_the_white_seat_and_the_grey_agent_follows_it_to_red() {
     // The white path is the perimeter route to red; the follower must infer red and join it.
     assert!(red >= 8, "only {red} of 10 trials ended on red: {v}");
     let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
-    assert!(csv.lines().skip(1).all(|l| l.contains(",19-18-17-14-9-10,")), "the world applied the peer's moves:\n{csv}");
+    assert!(
+        csv.lines().skip(1).all(|l| l.contains(",19-18-17-14-9-10,")),
+        "the world applied the peer's moves:\n{csv}"
+    );
 }
 
 #[test]
@@ -116,19 +133,24 @@ fn garbage_on_the_action_topic_is_rejected_and_the_run_is_unchanged() {
     let rejected: u64 = timing.lines().find_map(|l| l.strip_prefix("rejected_actions ")?.parse().ok()).unwrap();
     assert!(rejected > 0, "no garbage reached the world: {timing}");
     let offline = offline_trials(&root().join("config/sim2_leader_red.yaml"), "2", "6", &out.join("offline"));
-    assert_eq!(
-        std::fs::read_to_string(out.join("trials.csv")).unwrap(),
-        offline,
-        "garbage changed the run"
-    );
+    assert_eq!(std::fs::read_to_string(out.join("trials.csv")).unwrap(), offline, "garbage changed the run");
     eprintln!("rejected {rejected} garbage actions");
 }
 
 fn seat_run(domain: u16, path: &str, partner: &str, tag: &str) -> Vec<Vec<String>> {
     let out = std::env::temp_dir().join(format!("ii-peers-{tag}-{}", std::process::id()));
-    let mut all = Killer(vec![peer(domain, &["seat", "--seat", "white", "--path", path, "--trials", "10", "--timeout", "60"])]);
-    all.0.push(rust_node(env!("CARGO_BIN_EXE_agent_node"), domain, &[p("runs:=1"), p("trials:=10"), p("seat:=grey"), format!("partner:={partner}")]));
-    all.0.push(rust_node(env!("CARGO_BIN_EXE_world_node"), domain, &[p("runs:=1"), p("trials:=10"), format!("out:={}", out.display())]));
+    let mut all =
+        Killer(vec![peer(domain, &["seat", "--seat", "white", "--path", path, "--trials", "10", "--timeout", "60"])]);
+    all.0.push(rust_node(
+        env!("CARGO_BIN_EXE_agent_node"),
+        domain,
+        &[p("runs:=1"), p("trials:=10"), p("seat:=grey"), format!("partner:={partner}")],
+    ));
+    all.0.push(rust_node(
+        env!("CARGO_BIN_EXE_world_node"),
+        domain,
+        &[p("runs:=1"), p("trials:=10"), format!("out:={}", out.display())],
+    ));
     finish(&mut all.0[0], Duration::from_secs(90));
     for c in all.0.iter_mut().skip(1) {
         finish(c, Duration::from_secs(30));

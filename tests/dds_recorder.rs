@@ -10,8 +10,6 @@ use std::time::Duration;
 
 const LOG: &str = "warn,rustdds=error,ros2_client=off";
 
-
-
 fn session(domain: u16, tag: &str, trials: &str, world_extra: &[&str]) -> (Killer, std::path::PathBuf) {
     assert_isolated();
     let dir = std::env::temp_dir().join(format!("ii-rec-{tag}-{}", std::process::id()));
@@ -23,7 +21,14 @@ fn session(domain: u16, tag: &str, trials: &str, world_extra: &[&str]) -> (Kille
     world.extend(world_extra.iter().map(|s| s.to_string()));
     world.push(format!("out:={}", dir.join("world").display()));
     let nodes = Killer(vec![
-        node(env!("CARGO_BIN_EXE_recorder_node"), domain, &cfg, &with(&[&format!("out:={}", dir.join("bag").display())]), LOG, false),
+        node(
+            env!("CARGO_BIN_EXE_recorder_node"),
+            domain,
+            &cfg,
+            &with(&[&format!("out:={}", dir.join("bag").display())]),
+            LOG,
+            false,
+        ),
         node(env!("CARGO_BIN_EXE_agent_node"), domain, &cfg, &with(&["observers:=1", "seat:=white"]), LOG, false),
         node(env!("CARGO_BIN_EXE_agent_node"), domain, &cfg, &with(&["observers:=1", "seat:=grey"]), LOG, false),
         node(env!("CARGO_BIN_EXE_world_node"), domain, &cfg, &world, LOG, false),
@@ -52,7 +57,11 @@ fn a_recorded_session_opens_in_both_readers_and_analyze_equals_the_world() {
     // The latched topics too: the world's own parameters (its seed and config) and markers.
     assert_eq!((c["/world/parameters"].as_u64(), c["/maze/markers"].as_u64()), (Some(1), Some(1)));
     assert_eq!(v["rosbags"]["parameters"]["experiment"], "sim2_leader_red");
-    assert_eq!(analyze_bag(&bag, &dir.join("analysis")), world, "analyze of the recorded bag differs from the world's trials");
+    assert_eq!(
+        analyze_bag(&bag, &dir.join("analysis")),
+        world,
+        "analyze of the recorded bag differs from the world's trials"
+    );
 }
 
 #[test]
@@ -65,7 +74,8 @@ fn a_killed_recorder_leaves_a_bag_that_opens_in_both_readers_up_to_its_last_chec
         finish(n, Duration::from_secs(90));
     }
     let bag = dir.join("bag");
-    let meta: serde_yaml::Value = serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
+    let meta: serde_yaml::Value =
+        serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
     let checkpointed = meta["rosbag2_bagfile_information"]["message_count"].as_u64().unwrap();
     assert!(checkpointed > 0, "no checkpoint before the kill");
     let v = read_bag(&bag);
@@ -112,7 +122,8 @@ fn an_interrupted_recorder_finishes_its_bag_with_everything_it_received() {
     let outcomes = v["mcap"]["outcomes"].as_array().unwrap().len();
     assert!((1..30).contains(&outcomes), "the signal was meant to land mid-session: {outcomes} outcomes");
     // The metadata was written after the last message: it counts every message in the file.
-    let meta: serde_yaml::Value = serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
+    let meta: serde_yaml::Value =
+        serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
     let total: u64 = v["mcap"]["counts"].as_object().unwrap().values().map(|n| n.as_u64().unwrap()).sum();
     assert_eq!(meta["rosbag2_bagfile_information"]["message_count"].as_u64(), Some(total));
     let analyzed = analyze_bag(&bag, &dir.join("analysis"));

@@ -57,14 +57,18 @@ fn world_and_grey_columns(csv: &str) -> Vec<Vec<String>> {
     let keep: Vec<usize> = header
         .iter()
         .enumerate()
-        .filter(|(_, h)| ["run", "trial", "outcome", "t_end", "white_path", "white_class", "white_perimeter"].contains(h) || h.starts_with("grey_"))
+        .filter(|(_, h)| {
+            ["run", "trial", "outcome", "t_end", "white_path", "white_class", "white_perimeter"].contains(h)
+                || h.starts_with("grey_")
+        })
         .map(|(i, _)| i)
         .collect();
-    lines.map(|l| {
-        let f: Vec<&str> = l.split(',').collect();
-        keep.iter().map(|&i| f[i].to_string()).collect()
-    })
-    .collect()
+    lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            keep.iter().map(|&i| f[i].to_string()).collect()
+        })
+        .collect()
 }
 
 fn read(bag: &Path) -> serde_json::Value {
@@ -79,9 +83,9 @@ fn read(bag: &Path) -> serde_json::Value {
     v
 }
 
-
 fn duration_ns(bag: &Path) -> u64 {
-    let meta: serde_yaml::Value = serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
+    let meta: serde_yaml::Value =
+        serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
     meta["rosbag2_bagfile_information"]["duration"]["nanoseconds"].as_u64().unwrap()
 }
 
@@ -96,9 +100,30 @@ fn a_recorded_leader_replayed_against_the_same_live_follower_reproduces_the_sess
     let domain = 97;
     let mut nodes = Killer(vec![
         replay(domain, &bag, &["--seat", "white"]),
-        node(env!("CARGO_BIN_EXE_agent_node"), domain, &cfg, &with(&["seat:=grey".into(), "observers:=1".into()]), LOG, false),
-        node(env!("CARGO_BIN_EXE_recorder_node"), domain, &cfg, &with(&[format!("out:={}", dir.join("live_bag").display())]), LOG, false),
-        node(env!("CARGO_BIN_EXE_world_node"), domain, &cfg, &with(&["observers:=1".into(), format!("out:={}", dir.join("world").display())]), LOG, false),
+        node(
+            env!("CARGO_BIN_EXE_agent_node"),
+            domain,
+            &cfg,
+            &with(&["seat:=grey".into(), "observers:=1".into()]),
+            LOG,
+            false,
+        ),
+        node(
+            env!("CARGO_BIN_EXE_recorder_node"),
+            domain,
+            &cfg,
+            &with(&[format!("out:={}", dir.join("live_bag").display())]),
+            LOG,
+            false,
+        ),
+        node(
+            env!("CARGO_BIN_EXE_world_node"),
+            domain,
+            &cfg,
+            &with(&["observers:=1".into(), format!("out:={}", dir.join("world").display())]),
+            LOG,
+            false,
+        ),
     ]);
     let said = finish(&mut nodes.0[0], Duration::from_secs(90));
     for n in nodes.0.iter_mut().skip(1) {
@@ -127,8 +152,22 @@ fn a_recorded_leader_replayed_against_a_new_follower_drives_every_trial_to_an_ou
     // A follower the recording never met: re-planning at every step, on another seed.
     let mut nodes = Killer(vec![
         replay(domain, &bag, &["--seat", "white"]),
-        node(env!("CARGO_BIN_EXE_agent_node"), domain, &cfg, &with(&["seat:=grey", "partner:=external", "seed:=77"]), LOG, false),
-        node(env!("CARGO_BIN_EXE_world_node"), domain, &cfg, &with(&[&format!("out:={}", dir.join("world").display())]), LOG, false),
+        node(
+            env!("CARGO_BIN_EXE_agent_node"),
+            domain,
+            &cfg,
+            &with(&["seat:=grey", "partner:=external", "seed:=77"]),
+            LOG,
+            false,
+        ),
+        node(
+            env!("CARGO_BIN_EXE_world_node"),
+            domain,
+            &cfg,
+            &with(&[&format!("out:={}", dir.join("world").display())]),
+            LOG,
+            false,
+        ),
     ]);
     let said = finish(&mut nodes.0[0], Duration::from_secs(90));
     for n in nodes.0.iter_mut().skip(1) {
@@ -171,7 +210,10 @@ fn a_republished_bag_rerecorded_is_the_same_bag_at_the_recorded_pace() {
     // The simulated clock spaces steps 10 ms apart; at speed 2 the replay takes half as long
     // (never less; scheduling can only add delay).
     let (original, replayed) = (duration_ns(&bag) as f64, duration_ns(&again) as f64);
-    assert!(replayed >= 0.45 * original && replayed <= 0.5 * original + 1e9, "recorded {original} ns, replayed {replayed} ns at speed 2");
+    assert!(
+        replayed >= 0.45 * original && replayed <= 0.5 * original + 1e9,
+        "recorded {original} ns, replayed {replayed} ns at speed 2"
+    );
 
     // Only some topics.
     let domain = 100;

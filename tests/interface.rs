@@ -4,7 +4,9 @@
 
 use interactive_inference::interface::msg_def::parse;
 use interactive_inference::interface::msgs::Expectation;
-use interactive_inference::interface::{decode, encode, AgentAction, AgentDiagnostics, MazeLayout, RosMessage, Time, TrialOutcome, WorldState};
+use interactive_inference::interface::{
+    decode, encode, AgentAction, AgentDiagnostics, MazeLayout, RosMessage, Time, TrialOutcome, WorldState,
+};
 use std::path::PathBuf;
 
 fn samples() -> (MazeLayout, WorldState, AgentAction, AgentDiagnostics, TrialOutcome) {
@@ -21,8 +23,17 @@ fn samples() -> (MazeLayout, WorldState, AgentAction, AgentDiagnostics, TrialOut
         agent_names: vec!["white".into(), "grey".into()],
         agent_starts: vec![19, 3],
     };
-    let state = WorldState { stamp, run: 3, trial: 7, step: 2, cells: vec![15, 7], observed_cells: vec![15, 7], last_moves: vec![3, 4] };
-    let action = AgentAction { stamp, agent: "grey".into(), run: 3, trial: 7, step: 2, r#move: 4, predicted_other_move: 3 };
+    let state = WorldState {
+        stamp,
+        run: 3,
+        trial: 7,
+        step: 2,
+        cells: vec![15, 7],
+        observed_cells: vec![15, 7],
+        last_moves: vec![3, 4],
+    };
+    let action =
+        AgentAction { stamp, agent: "grey".into(), run: 3, trial: 7, step: 2, r#move: 4, predicted_other_move: 3 };
     let mut marginal = [0.0; 25];
     marginal[13] = 0.75;
     marginal[10] = 0.25;
@@ -44,7 +55,15 @@ fn samples() -> (MazeLayout, WorldState, AgentAction, AgentDiagnostics, TrialOut
         action_marginal: marginal,
         joint_action: 14,
     };
-    let outcome = TrialOutcome { stamp, run: 3, trial: 7, outcome: "fail".into(), steps: 9, final_cells: vec![11, 11], reason: "timeout: grey".into() };
+    let outcome = TrialOutcome {
+        stamp,
+        run: 3,
+        trial: 7,
+        outcome: "fail".into(),
+        steps: 9,
+        final_cells: vec![11, 11],
+        reason: "timeout: grey".into(),
+    };
     (layout, state, action, diag, outcome)
 }
 
@@ -61,7 +80,9 @@ fn check_fields<T: RosMessage>(msg: &T) {
     let names: Vec<String> = def.fields.iter().map(|f| f.name.clone()).collect();
     assert_eq!(field_names(msg), names, "{}: Rust fields differ from the .msg", T::NAME);
     assert_eq!(def.fields[0].ty, "builtin_interfaces/Time", "{}: first field is the stamp", T::NAME);
-    let on_disk = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("msg").join(format!("{}.msg", T::NAME))).unwrap();
+    let on_disk =
+        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("msg").join(format!("{}.msg", T::NAME)))
+            .unwrap();
     assert_eq!(on_disk, T::MSG_TEXT);
 }
 
@@ -75,7 +96,10 @@ fn rust_types_have_the_fields_of_the_msg_files_in_order() {
     check_fields(&e);
     assert_eq!(field_names(&Time::default()), vec!["sec", "nanosec"]);
     let consts = parse(AgentAction::MSG_TEXT).unwrap().constants;
-    assert_eq!(consts.iter().map(|(f, v)| format!("{}={v}", f.name)).collect::<Vec<_>>(), ["UP=1", "DOWN=2", "LEFT=3", "RIGHT=4", "WAIT=5"]);
+    assert_eq!(
+        consts.iter().map(|(f, v)| format!("{}={v}", f.name)).collect::<Vec<_>>(),
+        ["UP=1", "DOWN=2", "LEFT=3", "RIGHT=4", "WAIT=5"]
+    );
     let cmake = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("CMakeLists.txt")).unwrap();
     for name in [MazeLayout::NAME, WorldState::NAME, AgentAction::NAME, AgentDiagnostics::NAME, TrialOutcome::NAME] {
         assert!(cmake.contains(&format!("\"msg/{name}.msg\"")), "CMakeLists.txt does not generate {name}");

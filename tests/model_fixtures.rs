@@ -3,7 +3,9 @@
 mod common;
 
 use interactive_inference::engine::PrecisionParams;
-use interactive_inference::maze::{build_agent_model, paper_plans, AgentBuild, CueKind, Goal, Maze, ModelVariant, Role, Seat};
+use interactive_inference::maze::{
+    build_agent_model, paper_plans, AgentBuild, CueKind, Goal, Maze, ModelVariant, Role, Seat,
+};
 use serde_json::Value;
 
 fn arr(v: &Value) -> &Vec<Value> {
@@ -31,7 +33,17 @@ fn check(name: &str, no_clue: bool) {
     let alpha = if seat == Seat::White { 64.0 } else { 128.0 };
     let built = build_agent_model(
         &maze,
-        &AgentBuild { seat, role, goal, build_belief: &cb, prior_belief: &cb, own_start: own, other_start: other, precision: PrecisionParams::reference(alpha), plans: &plans },
+        &AgentBuild {
+            seat,
+            role,
+            goal,
+            build_belief: &cb,
+            prior_belief: &cb,
+            own_start: own,
+            other_start: other,
+            precision: PrecisionParams::reference(alpha),
+            plans: &plans,
+        },
         &variant,
     )
     .expect("model builds");
@@ -45,7 +57,11 @@ fn check(name: &str, no_clue: bool) {
                     for (s3, v) in arr(by_s3).iter().enumerate() {
                         let ours = lik.prob(o, &[s1, c, s3]);
                         let theirs = num(v);
-                        assert!(common::close(ours, theirs, 1e-12, 1e-15), "{name}: A{} [{o},{s1},{c},{s3}]: {ours} vs {theirs}", gi + 1);
+                        assert!(
+                            common::close(ours, theirs, 1e-12, 1e-15),
+                            "{name}: A{} [{o},{s1},{c},{s3}]: {ours} vs {theirs}",
+                            gi + 1
+                        );
                         worst = worst.max((ours - theirs).abs());
                         compared += 1;
                     }
@@ -62,7 +78,11 @@ fn check(name: &str, no_clue: bool) {
     for (f, d) in arr(&m["D"]).iter().enumerate() {
         for (i, v) in arr(d).iter().enumerate() {
             assert!(common::close(built.priors[f][i], num(v), 1e-12, 1e-18), "{name}: D{}", f + 1);
-            assert!(common::close(built.model.ln_priors()[f][i], num(&m["lnD"][f][i]), 1e-12, 1e-12), "{name}: lnD{}", f + 1);
+            assert!(
+                common::close(built.model.ln_priors()[f][i], num(&m["lnD"][f][i]), 1e-12, 1e-12),
+                "{name}: lnD{}",
+                f + 1
+            );
         }
     }
     if let Some(b) = m.get("B").filter(|b| !b.is_null()) {

@@ -3,7 +3,9 @@
 
 use interactive_inference::dyad::{belief_update, run_trials, SeededDraws};
 use interactive_inference::engine::{decide, DenseLikelihood, Likelihood, PrecisionParams, StepInput, Workspace};
-use interactive_inference::maze::{build_agent_model, paper_plans, AgentBuild, AgentModel, Goal, Maze, ModelVariant, Role, Seat};
+use interactive_inference::maze::{
+    build_agent_model, paper_plans, AgentBuild, AgentModel, Goal, Maze, ModelVariant, Role, Seat,
+};
 use interactive_inference::numeric::kl_divergence;
 use proptest::prelude::*;
 
@@ -173,10 +175,16 @@ proptest! {
 fn every_variant_runs_whole_trials() {
     use interactive_inference::engine::{EfeTerms, LikelihoodConditioning, PolicyFilter, StatePrior};
     use interactive_inference::maze::{likelihoods::WrongMass, salience::CueOwnSalience, CueKind};
-    let base = interactive_inference::config::load(&std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("config/sim2_leader_red.yaml")).unwrap();
+    let base = interactive_inference::config::load(
+        &std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("config/sim2_leader_red.yaml"),
+    )
+    .unwrap();
     let variants: Vec<(&str, Box<dyn Fn(&mut ModelVariant)>)> = vec![
         ("ln_of_bx", Box::new(|v: &mut ModelVariant| v.state_prior = StatePrior::LnOfBx)),
-        ("posterior_mean_field", Box::new(|v: &mut ModelVariant| v.likelihood_conditioning = LikelihoodConditioning::PosteriorMeanField)),
+        (
+            "posterior_mean_field",
+            Box::new(|v: &mut ModelVariant| v.likelihood_conditioning = LikelihoodConditioning::PosteriorMeanField),
+        ),
         ("full_history", Box::new(|v: &mut ModelVariant| v.policy_filter = PolicyFilter::FullHistory)),
         ("receding_horizon", Box::new(|v: &mut ModelVariant| v.policy_filter = PolicyFilter::RecedingHorizon)),
         ("risk_only", Box::new(|v: &mut ModelVariant| v.efe = EfeTerms::RiskOnly)),
@@ -197,7 +205,10 @@ fn every_variant_runs_whole_trials() {
                     for x in &d.posterior {
                         assert!((x.iter().sum::<f64>() - 1.0).abs() < 1e-9, "{name}: posterior not normalised");
                     }
-                    assert!(d.values.iter().all(|v| v.g.is_finite() && (v.g + v.risk + v.ambiguity).abs() < 1e-9), "{name}");
+                    assert!(
+                        d.values.iter().all(|v| v.g.is_finite() && (v.g + v.risk + v.ambiguity).abs() < 1e-9),
+                        "{name}"
+                    );
                     if !d.allowed.is_empty() {
                         assert!((d.action_marginal.iter().sum::<f64>() - 1.0).abs() < 1e-9, "{name}");
                     }
@@ -208,10 +219,23 @@ fn every_variant_runs_whole_trials() {
             }
         }
         // The variant changes what the agents compute.
-        let reference = run_trials(&{ let mut e = base.experiment.clone(); e.trials = 4; e }, &mut SeededDraws::new(3, 1)).unwrap();
-        let differs = records.iter().zip(&reference).any(|(a, b)| a.play.steps[0][0].decision.values != b.play.steps[0][0].decision.values
-            || a.play.steps[0].len() != b.play.steps[0].len()
-            || a.play.steps[0].iter().zip(&b.play.steps[0]).any(|(x, y)| x.decision.posterior != y.decision.posterior));
+        let reference = run_trials(
+            &{
+                let mut e = base.experiment.clone();
+                e.trials = 4;
+                e
+            },
+            &mut SeededDraws::new(3, 1),
+        )
+        .unwrap();
+        let differs = records.iter().zip(&reference).any(|(a, b)| {
+            a.play.steps[0][0].decision.values != b.play.steps[0][0].decision.values
+                || a.play.steps[0].len() != b.play.steps[0].len()
+                || a.play.steps[0]
+                    .iter()
+                    .zip(&b.play.steps[0])
+                    .any(|(x, y)| x.decision.posterior != y.decision.posterior)
+        });
         assert!(differs, "{name}: the switch had no effect");
     }
 }

@@ -142,7 +142,13 @@ impl McapFile {
     /// Appends a message on a channel from [`Self::add_channel`].
     pub fn write_message(&mut self, channel_id: u16, sequence: u32, log_time: u64, publish_time: u64, data: &[u8]) {
         let mut rec = Vec::with_capacity(data.len() + 40);
-        Record::default().u16(channel_id).u32(sequence).u64(log_time).u64(publish_time).bytes(data).emit(op::MESSAGE, &mut rec);
+        Record::default()
+            .u16(channel_id)
+            .u32(sequence)
+            .u64(log_time)
+            .u64(publish_time)
+            .bytes(data)
+            .emit(op::MESSAGE, &mut rec);
         self.append(&rec);
         *self.counts.entry(channel_id).or_insert(0) += 1;
         self.bounds = Some(match self.bounds {
@@ -257,7 +263,9 @@ mod tests {
     type Msg = (usize, u32, u64, Vec<u8>);
 
     fn messages() -> Vec<Msg> {
-        (0..40u32).map(|i| ((i as usize * 7) % 3, i + 1, 1_000 + u64::from(i) * 13, vec![i as u8; (i % 9) as usize])).collect()
+        (0..40u32)
+            .map(|i| ((i as usize * 7) % 3, i + 1, 1_000 + u64::from(i) * 13, vec![i as u8; (i % 9) as usize]))
+            .collect()
     }
 
     const TOPICS: [(&str, usize); 3] = [("/a", 0), ("/b", 1), ("/c", 0)];
@@ -272,9 +280,15 @@ mod tests {
             .create(Cursor::new(Vec::new()))
             .unwrap();
         let schemas: Vec<u16> = SCHEMAS.iter().map(|(n, d)| w.add_schema(n, "ros2msg", d).unwrap()).collect();
-        let channels: Vec<u16> = TOPICS.iter().map(|(t, s)| w.add_channel(schemas[*s], t, "cdr", &BTreeMap::new()).unwrap()).collect();
+        let channels: Vec<u16> =
+            TOPICS.iter().map(|(t, s)| w.add_channel(schemas[*s], t, "cdr", &BTreeMap::new()).unwrap()).collect();
         for (c, seq, t, data) in msgs {
-            let header = mcap::records::MessageHeader { channel_id: channels[*c], sequence: *seq, log_time: *t, publish_time: *t };
+            let header = mcap::records::MessageHeader {
+                channel_id: channels[*c],
+                sequence: *seq,
+                log_time: *t,
+                publish_time: *t,
+            };
             w.write_to_known_channel(&header, data).unwrap();
         }
         w.finish().unwrap();
@@ -310,7 +324,8 @@ mod tests {
     fn after_every_checkpoint_the_file_on_disk_is_a_complete_mcap() {
         let path = temp("complete");
         let mut f = McapFile::create(File::create(&path).unwrap(), "ros2", "lib").unwrap();
-        let summary = mcap::Summary::read(&std::fs::read(&path).unwrap()).unwrap().expect("an empty file has a summary");
+        let summary =
+            mcap::Summary::read(&std::fs::read(&path).unwrap()).unwrap().expect("an empty file has a summary");
         assert_eq!(summary.stats.map(|s| s.message_count), Some(0));
         let schema = f.add_schema("p/msg/A", "ros2msg", b"int32 x\n");
         let channel = f.add_channel(schema, "/a", "cdr");

@@ -71,7 +71,8 @@ mod std_schemas {
     pub const QUATERNION: &str = "MSG: geometry_msgs/Quaternion\nfloat64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n";
     pub const VECTOR3: &str = "MSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n";
     pub const COLOR: &str = "MSG: std_msgs/ColorRGBA\nfloat32 r\nfloat32 g\nfloat32 b\nfloat32 a\n";
-    pub const COMPRESSED_IMAGE: &str = "MSG: sensor_msgs/CompressedImage\nstd_msgs/Header header\nstring format\nuint8[] data\n";
+    pub const COMPRESSED_IMAGE: &str =
+        "MSG: sensor_msgs/CompressedImage\nstd_msgs/Header header\nstring format\nuint8[] data\n";
     pub const UV: &str = "MSG: visualization_msgs/UVCoordinate\nfloat32 u\nfloat32 v\n";
     pub const MESH_FILE: &str = "MSG: visualization_msgs/MeshFile\nstring filename\nuint8[] data\n";
     /// `visualization_msgs/Marker` as of Jazzy (constants left out: decoders need only fields).
@@ -137,7 +138,8 @@ pub struct BagWriter {
 impl BagWriter {
     /// Creates `dir` (which must not hold a bag yet) with `bag_0.mcap`.
     pub fn create(dir: &Path, custom_data: BTreeMap<String, String>) -> Result<Self, BagError> {
-        let io = |path: &Path, e: &dyn std::fmt::Display| BagError::Io { path: path.to_path_buf(), message: e.to_string() };
+        let io =
+            |path: &Path, e: &dyn std::fmt::Display| BagError::Io { path: path.to_path_buf(), message: e.to_string() };
         if dir.join("metadata.yaml").exists() {
             return Err(io(dir, &"already holds a bag (metadata.yaml exists)"));
         }
@@ -166,12 +168,24 @@ impl BagWriter {
     }
 
     /// Appends CDR bytes on `topic` of type `type_name` (with its `ros2msg` schema text).
-    pub fn write_serialized(&mut self, topic: &str, (type_name, schema): (&str, &str), t_ns: u64, data: &[u8]) -> Result<(), BagError> {
+    pub fn write_serialized(
+        &mut self,
+        topic: &str,
+        (type_name, schema): (&str, &str),
+        t_ns: u64,
+        data: &[u8],
+    ) -> Result<(), BagError> {
         self.append(topic, || (type_name.to_string(), schema.to_string()), t_ns, data)
     }
 
     /// `describe` (type name and schema) is called only for a topic not seen yet.
-    fn append(&mut self, topic: &str, describe: impl FnOnce() -> (String, String), t_ns: u64, data: &[u8]) -> Result<(), BagError> {
+    fn append(
+        &mut self,
+        topic: &str,
+        describe: impl FnOnce() -> (String, String),
+        t_ns: u64,
+        data: &[u8],
+    ) -> Result<(), BagError> {
         if !self.channels.contains_key(topic) {
             let (type_name, schema) = describe();
             let schema_id = match self.schemas.get(&type_name) {

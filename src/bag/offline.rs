@@ -30,7 +30,12 @@ impl SimClock {
 
 /// Writes the latched layout, markers and parameters, then every trial of every run in order,
 /// as the world and agent nodes publish them.
-pub fn write_runs(bag: &mut BagWriter, cfg: &ExperimentConfig, runs: &[(usize, Vec<TrialRecord>)], ids: [&[u16]; 2]) -> Result<(), BagError> {
+pub fn write_runs(
+    bag: &mut BagWriter,
+    cfg: &ExperimentConfig,
+    runs: &[(usize, Vec<TrialRecord>)],
+    ids: [&[u16]; 2],
+) -> Result<(), BagError> {
     let exp = &cfg.experiment;
     let mut clock = SimClock::default();
     let (t, stamp) = clock.tick(0);
@@ -55,7 +60,14 @@ pub fn write_runs(bag: &mut BagWriter, cfg: &ExperimentConfig, runs: &[(usize, V
                     let (t, stamp) = clock.tick(1_000);
                     bag.write("/agents/action", t, &from_core::action(seat, (*run, rec.trial), s, stamp))?;
                     let agent = &rec.agents[i];
-                    let diag = from_core::diagnostics(seat, (*run, rec.trial), (agent.goal, &agent.prior_belief), s, ids[i], stamp);
+                    let diag = from_core::diagnostics(
+                        seat,
+                        (*run, rec.trial),
+                        (agent.goal, &agent.prior_belief),
+                        s,
+                        ids[i],
+                        stamp,
+                    );
                     bag.write(&format!("/agents/{}/diagnostics", seat.name()), t, &diag)?;
                 }
             }

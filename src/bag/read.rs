@@ -4,13 +4,13 @@
 use super::BagError;
 use crate::config;
 use crate::dyad::Experiment;
-use crate::interface::to_rows::{Diagnostics, PlayedTrial};
 use crate::interface::std_types::StdString;
+use crate::interface::to_rows::{Diagnostics, PlayedTrial};
 use crate::interface::{decode, AgentDiagnostics, TrialOutcome, WorldState};
 use crate::maze::{Cell, Seat};
 use std::collections::BTreeMap;
-use std::sync::Arc;
 use std::path::Path;
+use std::sync::Arc;
 
 /// What `analyze` needs from a bag.
 pub struct BagContents {
@@ -117,7 +117,10 @@ pub(super) fn load_metadata(dir: &Path) -> Result<(std::path::PathBuf, serde_yam
 
 /// The MCAP files a bag's `rosbag2_bagfile_information` lists.
 pub(super) fn relative_files(info: &serde_yaml::Value) -> Vec<String> {
-    info["relative_file_paths"].as_sequence().map(|v| v.iter().filter_map(|f| f.as_str().map(str::to_string)).collect()).unwrap_or_default()
+    info["relative_file_paths"]
+        .as_sequence()
+        .map(|v| v.iter().filter_map(|f| f.as_str().map(str::to_string)).collect())
+        .unwrap_or_default()
 }
 
 /// Reads the metadata and every message of a bag directory.
@@ -140,7 +143,10 @@ pub fn read_messages(dir: &Path) -> Result<RecordedBag, BagError> {
         // A bag recorded by other tools (`ros2 bag record`) has no custom_data: the world's
         // latched parameters, if recorded, say what ran.
         None => config_from_parameters(&messages).ok_or_else(|| {
-            io(&meta_path, &"no custom_data.config and no readable /world/parameters message: the experiment cannot be known")
+            io(
+                &meta_path,
+                &"no custom_data.config and no readable /world/parameters message: the experiment cannot be known",
+            )
         })??,
     };
     let experiment = config::validate(&meta_path, &raw).map_err(|e| io(&meta_path, &e))?;
@@ -182,7 +188,10 @@ pub fn read_bag(dir: &Path) -> Result<BagContents, BagError> {
             }
         } else if topic.ends_with("/world/outcome") {
             match decode::<TrialOutcome>(&m.data) {
-                Ok(o) if o.final_cells.len() == 2 && o.final_cells.iter().all(|&c| c >= 1 && usize::from(c) <= n_cells) => {
+                Ok(o)
+                    if o.final_cells.len() == 2
+                        && o.final_cells.iter().all(|&c| c >= 1 && usize::from(c) <= n_cells) =>
+                {
                     let mut p = paths.remove(&(o.run, o.trial)).unwrap_or_default();
                     for (i, &c) in o.final_cells.iter().enumerate() {
                         p[i].push(Cell::from_index(usize::from(c) - 1));
@@ -192,7 +201,14 @@ pub fn read_bag(dir: &Path) -> Result<BagContents, BagError> {
                         "blue" => "blue",
                         _ => "fail",
                     };
-                    played.push(PlayedTrial { run: o.run, trial: o.trial, outcome, t_end: o.steps as usize, paths: p, reason: o.reason });
+                    played.push(PlayedTrial {
+                        run: o.run,
+                        trial: o.trial,
+                        outcome,
+                        t_end: o.steps as usize,
+                        paths: p,
+                        reason: o.reason,
+                    });
                 }
                 _ => rejected += 1,
             }

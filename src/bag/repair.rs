@@ -36,15 +36,26 @@ pub fn repair(dir: &Path) -> Result<RepairReport, BagError> {
     let info = &meta["rosbag2_bagfile_information"];
     let files = super::read::relative_files(info);
     let [file] = files.as_slice() else {
-        return Err(io(&meta_path, &format!("relative_file_paths lists {} files; repair handles single-file bags", files.len())));
+        return Err(io(
+            &meta_path,
+            &format!("relative_file_paths lists {} files; repair handles single-file bags", files.len()),
+        ));
     };
     let path = dir.join(file);
     let bytes = std::fs::read(&path).map_err(|e| io(&path, &e))?;
     let complete = matches!(mcap::Summary::read(&bytes), Ok(Some(_)));
     let (kept, truncated) = super::read::messages_of(&bytes, &path)?;
     drop(bytes);
-    if let Some(c) = kept.iter().map(|m| &m.channel).find(|c| c.schema_encoding != "ros2msg" || c.message_encoding != "cdr") {
-        return Err(io(&path, &format!("channel {}: {:?}/{:?} is not a ros2msg/cdr channel", c.topic, c.schema_encoding, c.message_encoding)));
+    if let Some(c) =
+        kept.iter().map(|m| &m.channel).find(|c| c.schema_encoding != "ros2msg" || c.message_encoding != "cdr")
+    {
+        return Err(io(
+            &path,
+            &format!(
+                "channel {}: {:?}/{:?} is not a ros2msg/cdr channel",
+                c.topic, c.schema_encoding, c.message_encoding
+            ),
+        ));
     }
     let counted = info["message_count"].as_u64();
     if complete && !truncated && counted == Some(kept.len() as u64) {

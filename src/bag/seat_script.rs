@@ -133,17 +133,38 @@ mod tests {
     }
 
     fn action(agent: &str, (run, trial, step): (u32, u32, u32), mv: u8) -> RawMessage {
-        let a = AgentAction { agent: agent.into(), run, trial, step, r#move: mv, predicted_other_move: 2, ..Default::default() };
+        let a = AgentAction {
+            agent: agent.into(),
+            run,
+            trial,
+            step,
+            r#move: mv,
+            predicted_other_move: 2,
+            ..Default::default()
+        };
         raw("/agents/action", encode(&a).unwrap())
     }
 
     fn state(run: u32, trial: u32, step: u32) -> WorldState {
-        WorldState { run, trial, step, cells: vec![1, 2], observed_cells: vec![1, 2], last_moves: vec![0, 0], ..Default::default() }
+        WorldState {
+            run,
+            trial,
+            step,
+            cells: vec![1, 2],
+            observed_cells: vec![1, 2],
+            last_moves: vec![0, 0],
+            ..Default::default()
+        }
     }
 
     #[test]
     fn answers_the_recorded_move_of_its_seat_and_waits_where_nothing_was_recorded() {
-        let msgs = [action("white", (1, 1, 1), 1), action("grey", (1, 1, 1), 3), action("white", (1, 1, 2), 4), action("white", (1, 2, 1), 2)];
+        let msgs = [
+            action("white", (1, 1, 1), 1),
+            action("grey", (1, 1, 1), 3),
+            action("white", (1, 1, 2), 4),
+            action("white", (1, 2, 1), 2),
+        ];
         let script = SeatScript::from_messages(&msgs, Seat::White);
         assert_eq!((script.len(), script.rejected), (3, 0));
         let a = script.answer(&state(1, 1, 2), Time::default());
@@ -162,7 +183,14 @@ mod tests {
     fn malformed_or_conflicting_recorded_actions_are_counted_not_trusted() {
         let mut garbage = action("white", (1, 1, 1), 1);
         garbage.data.truncate(6);
-        let msgs = [garbage, action("white", (1, 1, 2), 9), action("white", (1, 1, 3), 1), action("white", (1, 1, 3), 2), action("white", (1, 1, 4), 1), action("white", (1, 1, 4), 1)];
+        let msgs = [
+            garbage,
+            action("white", (1, 1, 2), 9),
+            action("white", (1, 1, 3), 1),
+            action("white", (1, 1, 3), 2),
+            action("white", (1, 1, 4), 1),
+            action("white", (1, 1, 4), 1),
+        ];
         let script = SeatScript::from_messages(&msgs, Seat::White);
         assert_eq!(script.rejected, 3);
         assert!(!script.answer(&state(1, 1, 2), Time::default()).recorded);
@@ -179,10 +207,17 @@ mod tests {
     fn the_recorded_world_decides_which_move_the_seat_made() {
         // A forged WAIT for step 1 reached the recorder before the genuine UP; the world
         // applied UP (its state of step 2 says so). Step 2 was recorded only by the world.
-        let msgs = [action("white", (1, 1, 1), 5), action("white", (1, 1, 1), 1), world_state(2, 1), world_state(3, 4), action("white", (1, 1, 3), 2)];
+        let msgs = [
+            action("white", (1, 1, 1), 5),
+            action("white", (1, 1, 1), 1),
+            world_state(2, 1),
+            world_state(3, 4),
+            action("white", (1, 1, 3), 2),
+        ];
         let script = SeatScript::from_messages(&msgs, Seat::White);
         assert_eq!((script.rejected, script.corrected), (1, 2));
-        let moves: Vec<u8> = (1..=3).map(|step| script.answer(&state(1, 1, step), Time::default()).action.r#move).collect();
+        let moves: Vec<u8> =
+            (1..=3).map(|step| script.answer(&state(1, 1, step), Time::default()).action.r#move).collect();
         assert_eq!(moves, [1, 4, 2]);
     }
 }

@@ -22,7 +22,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let rows = trials_csv::parse(&contents.trials_csv, "bag").map_err(anyhow::Error::msg)?;
     let per_trial = summarize(&rows);
-    for (name, text) in [("trials.csv", contents.trials_csv.as_str()), ("outcomes.csv", contents.outcomes_csv.as_str())] {
+    for (name, text) in [("trials.csv", contents.trials_csv.as_str()), ("outcomes.csv", contents.outcomes_csv.as_str())]
+    {
         std::fs::write(out.join(name), text).with_context(|| format!("writing {}", out.display()))?;
     }
     std::fs::write(out.join("summary.csv"), summary_csv::csv(&per_trial)).context("writing summary.csv")?;

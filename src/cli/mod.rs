@@ -71,11 +71,17 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Repair { bag } => {
             use interactive_inference::bag::repair::{repair, RepairReport};
             match repair(&bag)? {
-                RepairReport::AlreadyComplete { messages } => println!("{}: complete, {messages} messages; nothing to do", bag.display()),
+                RepairReport::AlreadyComplete { messages } => {
+                    println!("{}: complete, {messages} messages; nothing to do", bag.display())
+                }
                 RepairReport::Repaired { messages, truncated, originals } => {
                     let tail = if truncated { ", an incomplete last record dropped" } else { "" };
                     let kept: Vec<String> = originals.iter().map(|p| p.display().to_string()).collect();
-                    println!("{}: rewritten with {messages} messages{tail}; originals kept as {}", bag.display(), kept.join(", "));
+                    println!(
+                        "{}: rewritten with {messages} messages{tail}; originals kept as {}",
+                        bag.display(),
+                        kept.join(", ")
+                    );
                 }
             }
             Ok(ExitCode::SUCCESS)

@@ -40,15 +40,35 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         if a.csv {
             println!("a,entropy_bits,softmax_long,posterior_long,best_long_g,best_short_g,best_plan,precision");
         } else {
-            println!("{:>5} {:>8} {:>12} {:>10} {:>12} {:>12} {:>5} {:>8}", "a", "H(bits)", "softmax_long", "P(long)", "best_long_G", "best_short_G", "best", "W");
+            println!(
+                "{:>5} {:>8} {:>12} {:>10} {:>12} {:>12} {:>5} {:>8}",
+                "a", "H(bits)", "softmax_long", "P(long)", "best_long_G", "best_short_G", "best", "W"
+            );
         }
         for r in rows {
             if a.csv {
-                println!("{},{},{},{},{},{},{},{}", r.a, r.entropy_bits, r.softmax_long, r.posterior_long, r.best_long_g, r.best_short_g, r.best_plan, r.precision);
+                println!(
+                    "{},{},{},{},{},{},{},{}",
+                    r.a,
+                    r.entropy_bits,
+                    r.softmax_long,
+                    r.posterior_long,
+                    r.best_long_g,
+                    r.best_short_g,
+                    r.best_plan,
+                    r.precision
+                );
             } else {
                 println!(
                     "{:>5} {:>8.3} {:>12.5} {:>10.4} {:>12.3} {:>12.3} {:>5} {:>8.4}",
-                    r.a, r.entropy_bits, r.softmax_long, r.posterior_long, r.best_long_g, r.best_short_g, r.best_plan, r.precision
+                    r.a,
+                    r.entropy_bits,
+                    r.softmax_long,
+                    r.posterior_long,
+                    r.best_long_g,
+                    r.best_short_g,
+                    r.best_plan,
+                    r.precision
                 );
             }
         }
@@ -57,7 +77,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let belief = match a.belief {
         None => None,
         Some(v) => {
-            let arr: [f64; 4] = v.clone().try_into().map_err(|_| anyhow::anyhow!("--belief {v:?}: needs 4 numbers BB,BR,RB,RR"))?;
+            let arr: [f64; 4] =
+                v.clone().try_into().map_err(|_| anyhow::anyhow!("--belief {v:?}: needs 4 numbers BB,BR,RB,RR"))?;
             let total: f64 = arr.iter().sum();
             if arr.iter().any(|x| !x.is_finite() || *x < 0.0) || (total - 1.0).abs() > 1e-9 {
                 anyhow::bail!("--belief {v:?}: entries must be >= 0 and sum to 1");

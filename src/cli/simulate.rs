@@ -78,7 +78,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         seed,
         runs,
         |run, records| {
-            let rows: String = records.iter().map(|r| trials_csv::row_line(&trial_metrics(exp, run, r, &classes))).collect();
+            let rows: String =
+                records.iter().map(|r| trials_csv::row_line(&trial_metrics(exp, run, r, &classes))).collect();
             let steps = a.steps.then(|| steps_jsonl::lines(run, records, [&tables[0], &tables[1]]));
             let kept = a.bag.is_some().then(|| records.to_vec());
             (rows, steps, kept)
@@ -166,12 +167,20 @@ fn first_step_csv(exp: &interactive_inference::dyad::Experiment) -> anyhow::Resu
 
 /// The leader's signalling sweep (MODEL.md §13.2, Fig. 7B).
 fn sweep_csv(exp: &interactive_inference::dyad::Experiment, seat: Seat) -> anyhow::Result<String> {
-    let mut s = String::from("a,entropy_bits,softmax_long,posterior_long,best_long_g,best_short_g,best_plan,precision\n");
+    let mut s =
+        String::from("a,entropy_bits,softmax_long,posterior_long,best_long_g,best_short_g,best_plan,precision\n");
     for r in signalling_sweep(exp, seat, &SWEEP_GRID)? {
         let _ = writeln!(
             s,
             "{},{},{},{},{},{},{},{}",
-            r.a, r.entropy_bits, r.softmax_long, r.posterior_long, r.best_long_g, r.best_short_g, r.best_plan, r.precision
+            r.a,
+            r.entropy_bits,
+            r.softmax_long,
+            r.posterior_long,
+            r.best_long_g,
+            r.best_short_g,
+            r.best_plan,
+            r.precision
         );
     }
     Ok(s)

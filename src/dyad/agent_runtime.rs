@@ -88,7 +88,16 @@ impl<'m> AgentRuntime<'m> {
             a.column(&state, &mut col);
             observations[g] = argmax(&col);
         }
-        Self { seat, model, state, observations, posterior: None, history: Vec::new(), exchanged: None, steps: Vec::new() }
+        Self {
+            seat,
+            model,
+            state,
+            observations,
+            posterior: None,
+            history: Vec::new(),
+            exchanged: None,
+            steps: Vec::new(),
+        }
     }
 
     /// Which seat.
@@ -123,7 +132,13 @@ impl<'m> AgentRuntime<'m> {
 
     /// After the world moved: own position and own-position observation come from the world;
     /// the other observations are drawn from the private process (MODEL.md §7.2(e)).
-    pub fn observe(&mut self, t: usize, own_cell: usize, own_observation: usize, draws: &mut dyn DrawSource) -> Result<(), SimError> {
+    pub fn observe(
+        &mut self,
+        t: usize,
+        own_cell: usize,
+        own_observation: usize,
+        draws: &mut dyn DrawSource,
+    ) -> Result<(), SimError> {
         self.state[factor::OWN] = own_cell;
         self.observations[modality::OWN] = own_observation;
         for (g, a) in self.model.model.likelihoods().iter().enumerate().skip(1) {
@@ -169,7 +184,13 @@ impl<'m> AgentRuntime<'m> {
 
     /// MODEL.md §7.2 (a)-(d) and the private part of (e): decide, sample the joint action,
     /// advance the context and other-position states. Returns the own move.
-    pub fn act(&mut self, t: usize, horizon: usize, draws: &mut dyn DrawSource, ws: &mut Workspace) -> Result<Move, SimError> {
+    pub fn act(
+        &mut self,
+        t: usize,
+        horizon: usize,
+        draws: &mut dyn DrawSource,
+        ws: &mut Workspace,
+    ) -> Result<Move, SimError> {
         let model = &self.model.model;
         let input = crate::engine::StepInput {
             t,

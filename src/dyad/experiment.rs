@@ -89,7 +89,13 @@ impl Experiment {
     }
 
     /// What `seat`'s model build needs, for its goal and beliefs (MODEL.md §9.1).
-    pub fn agent_build<'a>(&'a self, seat: Seat, goal: Goal, build_belief: &'a [f64], prior_belief: &'a [f64]) -> AgentBuild<'a> {
+    pub fn agent_build<'a>(
+        &'a self,
+        seat: Seat,
+        goal: Goal,
+        build_belief: &'a [f64],
+        prior_belief: &'a [f64],
+    ) -> AgentBuild<'a> {
         let setup = self.agent(seat);
         AgentBuild {
             seat,

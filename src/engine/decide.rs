@@ -5,10 +5,10 @@
 //! * precision: `N` fixed-point iterations of `γ = α / b`, `b ← λ b + (1−λ)(β − π·G)` (Eq. 3c);
 //! * policy posterior `π = σ(γ G)` (Eq. 3b) and the action marginal `P(u)`.
 
-use super::model::GenerativeModel;
-use super::options::{LikelihoodConditioning, PolicyFilter, StatePrior};
 use super::efe::evaluate_policies;
 pub use super::efe::Workspace;
+use super::model::GenerativeModel;
+use super::options::{LikelihoodConditioning, PolicyFilter, StatePrior};
 use crate::numeric::{dot, ln_eps, softmax, softmax_in_place};
 
 /// Per-factor categorical beliefs (posterior marginals `X_f`).
@@ -58,7 +58,6 @@ pub struct Decision {
     /// Action marginal `P(u)` over all controls.
     pub action_marginal: Vec<f64>,
 }
-
 
 /// Runs one full step: state estimation, policy values, precision, policy posterior and
 /// action marginal.
@@ -131,12 +130,7 @@ pub fn estimate_states(model: &GenerativeModel, input: &StepInput<'_>) -> Belief
 /// `Σ_g ln A_g[o_g | state]`: the likelihood of the current observations at one state, also
 /// used by the dyad's exchange resampling (MODEL.md §8 step 3).
 pub fn log_likelihood_at(model: &GenerativeModel, observations: &[usize], state: &[usize]) -> f64 {
-    model
-        .likelihoods()
-        .iter()
-        .zip(observations)
-        .map(|(a, &o)| a.ln_prob(o, state))
-        .sum()
+    model.likelihoods().iter().zip(observations).map(|(a, &o)| a.ln_prob(o, state)).sum()
 }
 
 /// `Σ_{s_{−f}} Π_{f'≠f} x_f'(s_f') Σ_g ln A_g[o_g | s_f = j, s_{−f}]`.

@@ -215,7 +215,9 @@ fn build_factor_tries(
                     Some((scale, leak)) => {
                         let p = trie.parent[node] as usize;
                         let base = leak * trie.mass[p];
-                        for ((o, &ps), &one) in out.iter_mut().zip(&done[p * len..(p + 1) * len]).zip(&trie.ones_summary[g]) {
+                        for ((o, &ps), &one) in
+                            out.iter_mut().zip(&done[p * len..(p + 1) * len]).zip(&trie.ones_summary[g])
+                        {
                             *o = scale * ps + base * one;
                         }
                     }
@@ -228,7 +230,12 @@ fn build_factor_tries(
 }
 
 /// The direct transcription of MODEL.md §7.2(b): every policy, every step, full predictions.
-pub fn evaluate_policies_plain(model: &GenerativeModel, posterior: &Beliefs, t: usize, policies: &[usize]) -> Vec<PolicyValue> {
+pub fn evaluate_policies_plain(
+    model: &GenerativeModel,
+    posterior: &Beliefs,
+    t: usize,
+    policies: &[usize],
+) -> Vec<PolicyValue> {
     let table = model.policies();
     policies
         .iter()

@@ -13,11 +13,7 @@ pub struct PolicyTable {
 
 impl PolicyTable {
     /// Validates that every policy has `horizon` controls below `n_actions`.
-    pub fn new(
-        actions: Vec<Vec<usize>>,
-        ids: Vec<u16>,
-        n_actions: usize,
-    ) -> Result<Self, ModelError> {
+    pub fn new(actions: Vec<Vec<usize>>, ids: Vec<u16>, n_actions: usize) -> Result<Self, ModelError> {
         let horizon = actions.first().map_or(0, Vec::len);
         if actions.is_empty() || horizon == 0 {
             return Err(ModelError::Invalid("a policy table needs at least one non-empty policy".into()));

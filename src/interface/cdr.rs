@@ -20,11 +20,13 @@ pub fn encode<T: Serialize>(msg: &T) -> Result<Vec<u8>, InterfaceError> {
 /// Decodes header + body; rejects other encapsulations, truncated data and trailing bytes
 /// beyond CDR padding.
 pub fn decode<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, InterfaceError> {
-    let (header, body) = bytes.split_at_checked(4).ok_or(InterfaceError::Decode("shorter than the 4-byte header".into()))?;
+    let (header, body) =
+        bytes.split_at_checked(4).ok_or(InterfaceError::Decode("shorter than the 4-byte header".into()))?;
     if header[..2] != CDR_LE_HEADER[..2] {
         return Err(InterfaceError::Decode(format!("unsupported encapsulation {:02x}{:02x}", header[0], header[1])));
     }
-    let (msg, used) = cdr_encoding::from_bytes::<T, LittleEndian>(body).map_err(|e| InterfaceError::Decode(e.to_string()))?;
+    let (msg, used) =
+        cdr_encoding::from_bytes::<T, LittleEndian>(body).map_err(|e| InterfaceError::Decode(e.to_string()))?;
     if body.len() - used > 7 {
         return Err(InterfaceError::Decode(format!("{} trailing bytes", body.len() - used)));
     }

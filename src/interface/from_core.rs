@@ -98,7 +98,13 @@ pub fn world_state(run: usize, rec: &TrialRecord, t: usize, stamp: Time) -> Worl
         observed_cells: steps.iter().map(|s| s[t].observations[0] as u16 + 1).collect(),
         last_moves: steps
             .iter()
-            .map(|s| if t == 0 { 0 } else { JointAction::from_index(s[t - 1].action).map_or(0, |j| j.own.index() as u8 + 1) })
+            .map(|s| {
+                if t == 0 {
+                    0
+                } else {
+                    JointAction::from_index(s[t - 1].action).map_or(0, |j| j.own.index() as u8 + 1)
+                }
+            })
             .collect(),
     }
 }

@@ -226,7 +226,8 @@ impl WorldState {
                 self.last_moves.len()
             )));
         }
-        if let Some(c) = self.cells.iter().chain(&self.observed_cells).find(|&&c| c == 0 || usize::from(c) > e.n_cells) {
+        if let Some(c) = self.cells.iter().chain(&self.observed_cells).find(|&&c| c == 0 || usize::from(c) > e.n_cells)
+        {
             return Err(reject(&format!("cell {c} is not 1..{}", e.n_cells)));
         }
         if let Some(m) = self.last_moves.iter().find(|&&m| m > 5) {

@@ -229,9 +229,12 @@ pub fn maze_markers(maze: &crate::maze::Maze, stamp: Time) -> MarkerArray {
         }
     }
     let mut markers = vec![walls];
-    for (i, (cell, color)) in [(maze.red, ColorRGBA { r: 0.85, g: 0.1, b: 0.1, a: 1.0 }), (maze.blue, ColorRGBA { r: 0.1, g: 0.3, b: 0.9, a: 1.0 })]
-        .into_iter()
-        .enumerate()
+    for (i, (cell, color)) in [
+        (maze.red, ColorRGBA { r: 0.85, g: 0.1, b: 0.1, a: 1.0 }),
+        (maze.blue, ColorRGBA { r: 0.1, g: 0.3, b: 0.9, a: 1.0 }),
+    ]
+    .into_iter()
+    .enumerate()
     {
         let (r, c) = g.coords(cell);
         markers.push(Marker {

@@ -48,7 +48,10 @@ impl Diagnostics {
         // reference plans first).
         let library = planning_library(&exp.plans, true);
         let classes = Seat::BOTH.map(|seat| {
-            library.iter().map(|p| plan_class(&exp.maze.grid, exp.agent(seat).start, p.moves(seat), &exp.maze.corridor)).collect()
+            library
+                .iter()
+                .map(|p| plan_class(&exp.maze.grid, exp.agent(seat).start, p.moves(seat), &exp.maze.corridor))
+                .collect()
         });
         let index_of = library.iter().enumerate().map(|(i, p)| (p.id, i)).collect();
         Self { index_of, classes, parts: BTreeMap::new() }
@@ -64,8 +67,13 @@ impl Diagnostics {
             1 => {
                 entry.goal = Some(if d.goal == "red" { "red" } else { "blue" });
                 entry.prior = Some(d.trial_prior);
-                let allowed: Option<Vec<usize>> = d.allowed_policies.iter().map(|id| self.index_of.get(id).copied()).collect();
-                entry.first = allowed.map(|allowed| FirstStepView { allowed, pi: d.policy_posterior.clone(), g: d.policy_values.clone() });
+                let allowed: Option<Vec<usize>> =
+                    d.allowed_policies.iter().map(|id| self.index_of.get(id).copied()).collect();
+                entry.first = allowed.map(|allowed| FirstStepView {
+                    allowed,
+                    pi: d.policy_posterior.clone(),
+                    g: d.policy_values.clone(),
+                });
             }
             2 => entry.step2 = Some(d.context_belief.to_vec()),
             _ => {}
@@ -76,7 +84,9 @@ impl Diagnostics {
     pub fn complete(&self, played: &[PlayedTrial]) -> bool {
         played.iter().all(|p| {
             (0..2).all(|s| {
-                self.parts.get(&(p.run, p.trial, s)).is_some_and(|a| a.first.is_some() && (p.t_end < 2 || a.step2.is_some()))
+                self.parts
+                    .get(&(p.run, p.trial, s))
+                    .is_some_and(|a| a.first.is_some() && (p.t_end < 2 || a.step2.is_some()))
             })
         })
     }
@@ -96,11 +106,11 @@ impl Diagnostics {
                     context_step2: a.step2,
                 }
             });
-            let m = metrics_from_views(exp, (p.run as usize, p.trial as usize, p.outcome, p.t_end), views, &self.classes);
+            let m =
+                metrics_from_views(exp, (p.run as usize, p.trial as usize, p.outcome, p.t_end), views, &self.classes);
             csv.push_str(&trials_csv::row_line(&m));
             outcomes.push_str(&format!("{},{},{},{},{}\n", p.run, p.trial, p.outcome, p.t_end, p.reason));
         }
         (csv, outcomes)
     }
 }
-

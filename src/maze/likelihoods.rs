@@ -7,10 +7,10 @@
 //!
 //! [`DenseLikelihood`]: crate::engine::DenseLikelihood
 
+use super::salience::Pair;
 use crate::engine::likelihood::risk_of;
 use crate::engine::Likelihood;
 use crate::numeric::{dot, ln_eps, sum, LN_EPS, P0};
-use super::salience::Pair;
 
 const OWN: usize = 0;
 const CTX: usize = 1;
@@ -22,8 +22,7 @@ const SERIES_LIMIT: f64 = 1e-2;
 /// `ln(1 + u)` for `|u| < 1e-2` by its series to u⁸ (truncation error below 1.2e-19).
 #[inline]
 fn ln1p_small(u: f64) -> f64 {
-    u * (1.0
-        - u * (0.5 - u * (1.0 / 3.0 - u * (0.25 - u * (0.2 - u * (1.0 / 6.0 - u * (1.0 / 7.0 - u * 0.125)))))))
+    u * (1.0 - u * (0.5 - u * (1.0 / 3.0 - u * (0.25 - u * (0.2 - u * (1.0 / 6.0 - u * (1.0 / 7.0 - u * 0.125)))))))
 }
 
 fn neg_entropy(col: &[f64]) -> f64 {
@@ -56,10 +55,18 @@ impl Likelihood for OwnPosition {
         self.n
     }
     fn prob(&self, o: usize, s: &[usize]) -> f64 {
-        if o == s[OWN] { self.on } else { self.off }
+        if o == s[OWN] {
+            self.on
+        } else {
+            self.off
+        }
     }
     fn ln_prob(&self, o: usize, s: &[usize]) -> f64 {
-        if o == s[OWN] { self.ln_on } else { self.ln_off }
+        if o == s[OWN] {
+            self.ln_on
+        } else {
+            self.ln_off
+        }
     }
     fn predict(&self, x: &[&[f64]], q: &mut [f64]) -> f64 {
         let own_mass = sum(x[OWN]);
@@ -70,7 +77,11 @@ impl Likelihood for OwnPosition {
         self.h * own_mass * rest
     }
     fn summary_len(&self, factor: usize) -> usize {
-        if factor == OWN { 2 } else { 0 }
+        if factor == OWN {
+            2
+        } else {
+            0
+        }
     }
     fn summary_is_linear(&self, _factor: usize) -> bool {
         false
@@ -142,8 +153,7 @@ impl OtherPosition {
     pub fn new(val: &[Vec<f64>], mass: WrongMass) -> Self {
         let n = val.len();
         let cap = n * n;
-        let (mut right, mut wrong, mut h) =
-            (Vec::with_capacity(cap), Vec::with_capacity(cap), Vec::with_capacity(cap));
+        let (mut right, mut wrong, mut h) = (Vec::with_capacity(cap), Vec::with_capacity(cap), Vec::with_capacity(cap));
         for row in val {
             for &v in row {
                 let w_raw = match mass {
@@ -169,11 +179,19 @@ impl Likelihood for OtherPosition {
     }
     fn prob(&self, o: usize, s: &[usize]) -> f64 {
         let i = s[OWN] * self.n + s[OTHER];
-        if o == s[OTHER] { self.right[i] } else { self.wrong[i] }
+        if o == s[OTHER] {
+            self.right[i]
+        } else {
+            self.wrong[i]
+        }
     }
     fn ln_prob(&self, o: usize, s: &[usize]) -> f64 {
         let i = s[OWN] * self.n + s[OTHER];
-        if o == s[OTHER] { self.ln_right[i] } else { self.ln_wrong[i] }
+        if o == s[OTHER] {
+            self.ln_right[i]
+        } else {
+            self.ln_wrong[i]
+        }
     }
     fn predict(&self, x: &[&[f64]], q: &mut [f64]) -> f64 {
         let n = self.n;
@@ -188,7 +206,11 @@ impl Likelihood for OtherPosition {
         ctx_mass * dot(other, hh)
     }
     fn summary_len(&self, factor: usize) -> usize {
-        if factor == OWN { 3 * self.n } else { 0 }
+        if factor == OWN {
+            3 * self.n
+        } else {
+            0
+        }
     }
     /// `[y, w, hh]` with `y[s'] = Σ_s x(s) wrong(s,s')`, `w = Σ_s x(s)(right − wrong)(s,s')`,
     /// `hh[s'] = Σ_s x(s) H(s,s')`: everything A2 needs from the own-position belief.
@@ -298,7 +320,13 @@ impl JointGoalCue {
     /// Declares the product structure of κ (own salience × other's salience per context, with
     /// the code's first-column quirk) so predictions need O(n) instead of O(n²) work for the
     /// hit probabilities. `goals[c]` is (own goal index, other's goal index) of context c.
-    pub fn with_rank_one(mut self, main: Vec<Pair>, first: Vec<Pair>, other: Vec<Pair>, goals: Vec<(usize, usize)>) -> Self {
+    pub fn with_rank_one(
+        mut self,
+        main: Vec<Pair>,
+        first: Vec<Pair>,
+        other: Vec<Pair>,
+        goals: Vec<(usize, usize)>,
+    ) -> Self {
         if !self.uniform {
             self.rank_one = Some(RankOne { main, first, other, goals });
         }
@@ -316,11 +344,19 @@ impl Likelihood for JointGoalCue {
     }
     fn prob(&self, o: usize, s: &[usize]) -> f64 {
         let i = self.index(s[CTX], s[OWN], s[OTHER]);
-        if o == s[CTX] { self.hit[i] } else { self.miss[i] }
+        if o == s[CTX] {
+            self.hit[i]
+        } else {
+            self.miss[i]
+        }
     }
     fn ln_prob(&self, o: usize, s: &[usize]) -> f64 {
         let i = self.index(s[CTX], s[OWN], s[OTHER]);
-        if o == s[CTX] { self.ln_hit[i] } else { self.ln_miss[i] }
+        if o == s[CTX] {
+            self.ln_hit[i]
+        } else {
+            self.ln_miss[i]
+        }
     }
     fn predict(&self, x: &[&[f64]], q: &mut [f64]) -> f64 {
         let (own, ctx, other) = (x[OWN], x[CTX], x[OTHER]);
@@ -491,7 +527,11 @@ impl Likelihood for TaskOutcome {
         (0..3).map(|k| weights[k] * self.h[k]).sum()
     }
     fn summary_len(&self, factor: usize) -> usize {
-        if factor == OWN { 3 } else { 0 }
+        if factor == OWN {
+            3
+        } else {
+            0
+        }
     }
     /// Own-position mass on cells of each default column kind (lose, neutral, win).
     fn summarise(&self, _factor: usize, x: &[f64], out: &mut [f64]) {

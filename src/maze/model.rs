@@ -1,11 +1,13 @@
 //! Building one agent's generative model of the joint maze (MODEL.md §4-5, §9.1).
 
 use super::grid::{Cell, Grid};
-use super::likelihoods::{JointGoalCue, OtherPosition, OwnPosition, Outcome, TaskOutcome, WrongMass};
+use super::likelihoods::{JointGoalCue, OtherPosition, Outcome, OwnPosition, TaskOutcome, WrongMass};
 use super::policies::{policy_table, DyadPlan, Seat};
 use super::roles::{Context, Goal, Role, N_CONTEXTS, N_JOINT};
 use super::salience::{self, CueOwnSalience, SalienceTables};
-use crate::engine::{EngineOptions, GenerativeModel, Likelihood, ModelParts, MoveTransition, PrecisionParams, Transition};
+use crate::engine::{
+    EngineOptions, GenerativeModel, Likelihood, ModelParts, MoveTransition, PrecisionParams, Transition,
+};
 use crate::error::ModelError;
 use crate::numeric::{ln_eps, normalise_with_p0, softmax};
 use serde::{Deserialize, Serialize};
@@ -176,20 +178,16 @@ pub fn ln_preferences(n_cells: usize, role: Role, goal: Goal) -> Vec<Vec<f64>> {
 
 /// A4 columns for a role and goal (MODEL.md §4.4).
 fn task_outcome(maze: &Maze, role: Role, goal: Goal) -> TaskOutcome {
-    let defaults = maze
-        .grid
-        .cells()
-        .map(|c| if maze.goal_at(c).is_some() { Outcome::Lose } else { Outcome::Neutral })
-        .collect();
+    let defaults =
+        maze.grid.cells().map(|c| if maze.goal_at(c).is_some() { Outcome::Lose } else { Outcome::Neutral }).collect();
     let shared = |g: Goal, ctx: Context| {
         let cell = maze.goal_cell(g).index();
         (cell, ctx.index(), cell)
     };
     let wins = match role {
-        Role::Follower => [Goal::Red, Goal::Blue]
-            .iter()
-            .flat_map(|&g| [shared(g, Context::BB), shared(g, Context::RR)])
-            .collect(),
+        Role::Follower => {
+            [Goal::Red, Goal::Blue].iter().flat_map(|&g| [shared(g, Context::BB), shared(g, Context::RR)]).collect()
+        }
         Role::Leader => vec![shared(goal, goal.shared_context())],
     };
     TaskOutcome::new(defaults, wins)
@@ -205,14 +203,8 @@ pub fn build_agent_model(
     if build.build_belief.len() != N_CONTEXTS || build.prior_belief.len() != N_CONTEXTS {
         return Err(ModelError::Invalid("context beliefs need 4 entries".into()));
     }
-    let mut sal = salience::tables(
-        &maze.grid,
-        maze.red,
-        maze.blue,
-        build.build_belief,
-        build.goal,
-        variant.a3_own_salience,
-    );
+    let mut sal =
+        salience::tables(&maze.grid, maze.red, maze.blue, build.build_belief, build.goal, variant.a3_own_salience);
     if variant.a3 == CueKind::Uniform {
         // Raw A3 is all zeros in the control (`NoClue`); report the map the model uses.
         sal.kappa.iter_mut().flatten().flatten().for_each(|k| *k = 0.0);
@@ -259,7 +251,10 @@ pub fn build_agent_model(
         ln_preferences: ln_preferences(n, build.role, build.goal),
         ln_priors: vec![ln_own, ln_ctx, ln_other],
         policies: policy_table(
-            &super::policies::planning_library(build.plans, variant.policy_filter == crate::engine::PolicyFilter::RecedingHorizon),
+            &super::policies::planning_library(
+                build.plans,
+                variant.policy_filter == crate::engine::PolicyFilter::RecedingHorizon,
+            ),
             build.seat,
         )?,
         n_actions: N_JOINT,

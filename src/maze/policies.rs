@@ -103,10 +103,8 @@ pub fn paper_plans() -> Vec<DyadPlan> {
         .iter()
         .enumerate()
         .map(|(k, col)| {
-            let joint: Vec<JointAction> = col
-                .iter()
-                .map(|&u| JointAction::from_index(usize::from(u) - 1).unwrap_or(JointAction::WAIT))
-                .collect();
+            let joint: Vec<JointAction> =
+                col.iter().map(|&u| JointAction::from_index(usize::from(u) - 1).unwrap_or(JointAction::WAIT)).collect();
             DyadPlan {
                 id: k as u16 + 1,
                 white: joint.iter().map(|j| j.own).collect(),
@@ -136,10 +134,7 @@ pub fn parse_plan(id: u16, text: &str, horizon: usize) -> Result<DyadPlan, Strin
 
 /// The engine's policy table for `seat` (own move first in every joint action).
 pub fn policy_table(plans: &[DyadPlan], seat: Seat) -> Result<PolicyTable, ModelError> {
-    let actions = plans
-        .iter()
-        .map(|p| (0..p.white.len()).map(|t| p.joint(seat, t).index()).collect())
-        .collect();
+    let actions = plans.iter().map(|p| (0..p.white.len()).map(|t| p.joint(seat, t).index()).collect()).collect();
     PolicyTable::new(actions, plans.iter().map(|p| p.id).collect(), super::roles::N_JOINT)
 }
 

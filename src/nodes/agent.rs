@@ -83,7 +83,9 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let seat = match params.iter().rev().find(|(k, _)| k == "seat").map(|(_, v)| v.as_str()) {
         Some("white") => Seat::White,
         Some("grey") => Seat::Grey,
-        other => return Err(NodeError::Setup(format!("-p seat:={}: expected white or grey", other.unwrap_or("<missing>")))),
+        other => {
+            return Err(NodeError::Setup(format!("-p seat:={}: expected white or grey", other.unwrap_or("<missing>"))))
+        }
     };
     let discovery_timeout = super::world::seconds(&params, "discovery_timeout", 30.0)?;
     let observers = super::world::count(&params, "observers")?;
@@ -118,11 +120,11 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                     return Ok(e);
                 }
                 loop {
-                    let e = smol::future::or(
-                        async { states.async_take().await.map(|(m, _)| Event::State(m)) },
-                        async { outcomes.async_take().await.map(|(m, _)| Event::Outcome(m)) },
-                    )
-                    .await;
+                    let e =
+                        smol::future::or(async { states.async_take().await.map(|(m, _)| Event::State(m)) }, async {
+                            outcomes.async_take().await.map(|(m, _)| Event::Outcome(m))
+                        })
+                        .await;
                     match e {
                         Ok(ev) => return Ok::<Event, NodeError>(ev),
                         Err(err) => log::warn!("unreadable message: {err:?}"),
@@ -133,7 +135,9 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         let horizon = exp.horizon();
         let mut ws = Workspace::default();
         let publish = |s: &StepRecord, run: usize, trial: usize, goal: Goal, prior: &[f64]| -> Result<(), NodeError> {
-            action_pub.publish(from_core::action(seat, (run, trial), s, now_stamp())).map_err(|e| io(&format!("{e:?}")))?;
+            action_pub
+                .publish(from_core::action(seat, (run, trial), s, now_stamp()))
+                .map_err(|e| io(&format!("{e:?}")))?;
             let diag = from_core::diagnostics(seat, (run, trial), (goal, prior), s, &ids, now_stamp());
             diag_pub.publish(diag).map_err(|e| io(&format!("{e:?}")))
         };
@@ -150,13 +154,24 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
             // The next trial start: the first step-1 state of a trial not yet played.
             let start = loop {
                 let any = (0u32, 0u32);
-                let found = pending.iter().position(|e| matches!(e, Event::State(s) if s.step == 1 && (s.run, s.trial) > finished));
+                let found = pending
+                    .iter()
+                    .position(|e| matches!(e, Event::State(s) if s.step == 1 && (s.run, s.trial) > finished));
                 let ev = match found.and_then(|i| pending.remove(i)) {
                     Some(e) => e,
                     None => next_event(&mut pending, any).await?,
                 };
                 match ev {
-                    Event::State(s) if s.step == 1 && (s.run, s.trial) > finished && s.run >= 1 && s.run <= runs && s.trial >= 1 && s.trial <= trials => break s,
+                    Event::State(s)
+                        if s.step == 1
+                            && (s.run, s.trial) > finished
+                            && s.run >= 1
+                            && s.run <= runs
+                            && s.trial >= 1
+                            && s.trial <= trials =>
+                    {
+                        break s
+                    }
                     Event::State(s) if (s.run, s.trial) > finished => pending.push_back(Event::State(s)),
                     Event::Outcome(o) if (o.run, o.trial) > finished => pending.push_back(Event::Outcome(o)),
                     _ => {} // stale: a trial already played, or not part of this experiment
@@ -199,25 +214,38 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                 match event {
                     Event::State(st) => {
                         let step = st.step as usize;
-                        if st.cells.len() != 2 || st.observed_cells.len() != 2 || st.last_moves.len() != 2 || step == 0 {
+                        if st.cells.len() != 2 || st.observed_cells.len() != 2 || st.last_moves.len() != 2 || step == 0
+                        {
                             log::warn!("rejected malformed world state of step {step}");
                             continue;
                         }
                         let (me, partner) = (seat.index(), seat.other().index());
                         let cell_ok = |c: u16| c >= 1 && usize::from(c) <= exp.maze.grid.n_cells();
-                        if !st.cells.iter().chain(&st.observed_cells).all(|&c| cell_ok(c)) || st.last_moves.iter().any(|&m| m > 5) {
+                        if !st.cells.iter().chain(&st.observed_cells).all(|&c| cell_ok(c))
+                            || st.last_moves.iter().any(|&m| m > 5)
+                        {
                             log::warn!("rejected world state of step {step}: cell or move out of range");
                             continue;
                         }
                         if step == 1 && !acted {
                             rt.act(0, horizon, &mut draws, &mut ws)?;
                         } else if acted && step == t + 2 {
-                            rt.observe(t, usize::from(st.cells[me]) - 1, usize::from(st.observed_cells[me]) - 1, &mut draws)?;
-                            let Some(partner_move) = Move::from_index(usize::from(st.last_moves[partner]).wrapping_sub(1)) else {
+                            rt.observe(
+                                t,
+                                usize::from(st.cells[me]) - 1,
+                                usize::from(st.observed_cells[me]) - 1,
+                                &mut draws,
+                            )?;
+                            let Some(partner_move) =
+                                Move::from_index(usize::from(st.last_moves[partner]).wrapping_sub(1))
+                            else {
                                 log::warn!("rejected world state of step {step} without the partner's move");
                                 continue;
                             };
-                            let view = PartnerView { partner_move, partner_observation: usize::from(st.observed_cells[partner]) - 1 };
+                            let view = PartnerView {
+                                partner_move,
+                                partner_observation: usize::from(st.observed_cells[partner]) - 1,
+                            };
                             rt.exchange(t + 1, view, &mut draws)?;
                             rt.act(t + 1, horizon, &mut draws, &mut ws)?;
                             t += 1;

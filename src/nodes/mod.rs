@@ -85,9 +85,15 @@ pub fn make_node(args: &RosArgs, default_name: &str) -> Result<(Context, Node), 
 }
 
 /// The DDS topic for message type `T` at `topic` (remapped, relative to the namespace).
-pub fn topic<T: TypeName>(node: &Node, args: &RosArgs, topic: &str, qos: &QosProfile) -> Result<rustdds::Topic, NodeError> {
+pub fn topic<T: TypeName>(
+    node: &Node,
+    args: &RosArgs,
+    topic: &str,
+    qos: &QosProfile,
+) -> Result<rustdds::Topic, NodeError> {
     let ns = node.namespace().to_string();
-    let full = if topic.starts_with('/') { topic.to_string() } else { format!("{}/{}", ns.trim_end_matches('/'), topic) };
+    let full =
+        if topic.starts_with('/') { topic.to_string() } else { format!("{}/{}", ns.trim_end_matches('/'), topic) };
     let target = args.remap(&full).to_string();
     let name = Name::parse(&target).map_err(|e| NodeError::Setup(format!("topic {target}: {e:?}")))?;
     node.create_topic(&name, MessageTypeName::new(T::PACKAGE, T::NAME), qos)
@@ -117,7 +123,12 @@ pub enum TopicQos {
 }
 
 /// A publisher of `T` on `name` (remapped, relative to the namespace).
-pub fn publisher<T: TypeName + serde::Serialize>(node: &mut Node, args: &RosArgs, name: &str, qos: TopicQos) -> Result<ros2_client::Publisher<T>, NodeError> {
+pub fn publisher<T: TypeName + serde::Serialize>(
+    node: &mut Node,
+    args: &RosArgs,
+    name: &str,
+    qos: TopicQos,
+) -> Result<ros2_client::Publisher<T>, NodeError> {
     let offered = match qos {
         TopicQos::Default => default_qos(),
         TopicQos::Latched => latched_qos(),
@@ -127,7 +138,12 @@ pub fn publisher<T: TypeName + serde::Serialize>(node: &mut Node, args: &RosArgs
 }
 
 /// A subscription to `T` on `name` (remapped, relative to the namespace).
-pub fn subscription<T: TypeName + serde::de::DeserializeOwned + 'static>(node: &mut Node, args: &RosArgs, name: &str, qos: TopicQos) -> Result<ros2_client::Subscription<T>, NodeError> {
+pub fn subscription<T: TypeName + serde::de::DeserializeOwned + 'static>(
+    node: &mut Node,
+    args: &RosArgs,
+    name: &str,
+    qos: TopicQos,
+) -> Result<ros2_client::Subscription<T>, NodeError> {
     let (offered, reader) = match qos {
         TopicQos::Default => (default_qos(), reader_qos()),
         TopicQos::Latched => (latched_qos(), latched_qos()),

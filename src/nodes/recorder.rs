@@ -26,7 +26,13 @@ pub const CHECKPOINT_PERIOD: Duration = Duration::from_millis(500);
 
 /// A SIGINT or SIGTERM received since the last look, if any.
 fn stop_signal(signals: &mut Signals) -> Option<&'static str> {
-    signals.next().now_or_never().flatten().and_then(Result::ok).map(|s| if s == Signal::Int { "SIGINT" } else { "SIGTERM" })
+    signals.next().now_or_never().flatten().and_then(Result::ok).map(|s| {
+        if s == Signal::Int {
+            "SIGINT"
+        } else {
+            "SIGTERM"
+        }
+    })
 }
 
 fn now_ns() -> u64 {

@@ -78,11 +78,19 @@ pub struct ReplayReport {
 }
 
 /// The messages of the selected topics; a topic not in the bag is an error naming it.
-pub fn select<'a>(messages: &'a [RawMessage], wanted: &[String], bag: &std::path::Path) -> Result<Vec<&'a RawMessage>, NodeError> {
+pub fn select<'a>(
+    messages: &'a [RawMessage],
+    wanted: &[String],
+    bag: &std::path::Path,
+) -> Result<Vec<&'a RawMessage>, NodeError> {
     let present: BTreeSet<&str> = messages.iter().map(RawMessage::topic).collect();
     if let Some(missing) = wanted.iter().find(|t| !present.contains(t.as_str())) {
         let list: Vec<&str> = present.into_iter().collect();
-        return Err(NodeError::Setup(format!("--topics {missing}: not in {} (it has {})", bag.display(), list.join(", "))));
+        return Err(NodeError::Setup(format!(
+            "--topics {missing}: not in {} (it has {})",
+            bag.display(),
+            list.join(", ")
+        )));
     }
     Ok(messages.iter().filter(|m| wanted.is_empty() || wanted.iter().any(|t| t == m.topic())).collect())
 }
@@ -91,19 +99,35 @@ pub fn select<'a>(messages: &'a [RawMessage], wanted: &[String], bag: &std::path
 pub fn run(opts: &ReplayOptions, args: &RosArgs) -> Result<ReplayReport, NodeError> {
     let bag = read_messages(&opts.bag).map_err(|e| NodeError::Io(e.to_string()))?;
     if bag.truncated {
-        log::warn!("{}: the last record is incomplete; replaying the {} messages before it", opts.bag.display(), bag.messages.len());
+        log::warn!(
+            "{}: the last record is incomplete; replaying the {} messages before it",
+            opts.bag.display(),
+            bag.messages.len()
+        );
     }
     match opts.seat {
         Some(seat) => {
             let script = SeatScript::from_messages(&bag.messages, seat);
             if script.is_empty() {
-                return Err(NodeError::Setup(format!("--seat {}: {} holds no actions of that seat", seat.name(), opts.bag.display())));
+                return Err(NodeError::Setup(format!(
+                    "--seat {}: {} holds no actions of that seat",
+                    seat.name(),
+                    opts.bag.display()
+                )));
             }
             if script.rejected > 0 {
-                log::warn!("{} recorded actions of {} were malformed or conflicting and are ignored", script.rejected, seat.name());
+                log::warn!(
+                    "{} recorded actions of {} were malformed or conflicting and are ignored",
+                    script.rejected,
+                    seat.name()
+                );
             }
             if script.corrected > 0 {
-                log::warn!("{} steps of {} take the move the recorded world applied, not the first action on the wire", script.corrected, seat.name());
+                log::warn!(
+                    "{} steps of {} take the move the recorded world applied, not the first action on the wire",
+                    script.corrected,
+                    seat.name()
+                );
             }
             play_seat(&script, (&bag.raw, &bag.experiment), opts, args)
         }
@@ -132,7 +156,11 @@ impl<T: Serialize + DeserializeOwned + std::fmt::Debug> Republish for Typed<T> {
 
 const LATCHED: [&str; 3] = [topics::LAYOUT, topics::MARKERS, topics::PARAMETERS];
 
-fn typed<T: TypeName + Serialize + DeserializeOwned + std::fmt::Debug + 'static>(node: &mut Node, args: &RosArgs, name: &str) -> Result<Box<dyn Republish>, NodeError> {
+fn typed<T: TypeName + Serialize + DeserializeOwned + std::fmt::Debug + 'static>(
+    node: &mut Node,
+    args: &RosArgs,
+    name: &str,
+) -> Result<Box<dyn Republish>, NodeError> {
     let base = if LATCHED.iter().any(|l| name.ends_with(l)) { latched_qos() } else { default_qos() };
     // A deep writer history, so a fast replay cannot drop a sample before it is acknowledged.
     let qos = base.history(History::KeepLast { depth: 4096 });
@@ -140,7 +168,12 @@ fn typed<T: TypeName + Serialize + DeserializeOwned + std::fmt::Debug + 'static>
     Ok(Box::new(Typed(node.create_publisher::<T>(&t, Some(qos)).map_err(|e| NodeError::Io(e.to_string()))?)))
 }
 
-fn publisher_for(node: &mut Node, args: &RosArgs, name: &str, type_name: &str) -> Result<Option<Box<dyn Republish>>, NodeError> {
+fn publisher_for(
+    node: &mut Node,
+    args: &RosArgs,
+    name: &str,
+    type_name: &str,
+) -> Result<Option<Box<dyn Republish>>, NodeError> {
     macro_rules! by_type {
         ($($t:ty),*) => {
             $(if type_name == <$t as TypeName>::ros_type() {
@@ -172,7 +205,10 @@ fn republish(messages: &[&RawMessage], opts: &ReplayOptions, args: &RosArgs) -> 
         let deadline = Instant::now() + opts.discovery_timeout;
         while publishers.values().flatten().any(|p| p.readers(&node) < opts.readers) {
             if Instant::now() > deadline {
-                return Err(NodeError::Timeout(format!("fewer than {} readers on some topic after {:?}", opts.readers, opts.discovery_timeout)));
+                return Err(NodeError::Timeout(format!(
+                    "fewer than {} readers on some topic after {:?}",
+                    opts.readers, opts.discovery_timeout
+                )));
             }
             smol::Timer::after(Duration::from_millis(10)).await;
         }
@@ -212,7 +248,12 @@ fn live_experiment(text: &str) -> Result<(RawParams, usize), String> {
     Ok((raw, runs * exp.trials))
 }
 
-fn play_seat(script: &SeatScript, (recorded, recorded_exp): (&RawParams, &Experiment), opts: &ReplayOptions, args: &RosArgs) -> Result<ReplayReport, NodeError> {
+fn play_seat(
+    script: &SeatScript,
+    (recorded, recorded_exp): (&RawParams, &Experiment),
+    opts: &ReplayOptions,
+    args: &RosArgs,
+) -> Result<ReplayReport, NodeError> {
     let seat = script.seat();
     let (_context, mut node) = make_node(args, &format!("{}_replay", seat.name()))?;
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
@@ -245,13 +286,19 @@ fn play_seat(script: &SeatScript, (recorded, recorded_exp): (&RawParams, &Experi
         let expected = match live.as_deref().map(live_experiment) {
             Some(Ok((raw, n))) => {
                 if raw.maze != recorded.maze {
-                    return Err(NodeError::Setup(format!("the live world's maze differs from the one in {}: recorded moves would mean nothing there", opts.bag.display())));
+                    return Err(NodeError::Setup(format!(
+                        "the live world's maze differs from the one in {}: recorded moves would mean nothing there",
+                        opts.bag.display()
+                    )));
                 }
                 n
             }
             Some(Err(e)) => return Err(NodeError::Setup(format!("world/parameters: {e}"))),
             None => {
-                log::warn!("no world/parameters within {:?}; playing the bag's {recorded_trials} trials", opts.discovery_timeout);
+                log::warn!(
+                    "no world/parameters within {:?}; playing the bag's {recorded_trials} trials",
+                    opts.discovery_timeout
+                );
                 recorded_trials
             }
         };
@@ -268,10 +315,9 @@ fn play_seat(script: &SeatScript, (recorded, recorded_exp): (&RawParams, &Experi
                 Idle,
             }
             let got = smol::future::or(
-                smol::future::or(
-                    async { state_sub.async_take().await.map(|(m, _)| Got::State(m)) },
-                    async { outcome_sub.async_take().await.map(|(m, _)| Got::Outcome(m)) },
-                ),
+                smol::future::or(async { state_sub.async_take().await.map(|(m, _)| Got::State(m)) }, async {
+                    outcome_sub.async_take().await.map(|(m, _)| Got::Outcome(m))
+                }),
                 async {
                     smol::Timer::after(Duration::from_secs(1)).await;
                     Ok(Got::Idle)
@@ -306,7 +352,10 @@ fn play_seat(script: &SeatScript, (recorded, recorded_exp): (&RawParams, &Experi
                 }
                 Ok(Got::Idle) => {
                     if state_sub.get_publisher_count(&node) == 0 {
-                        return Err(NodeError::Timeout(format!("the world went away after {} of {expected} trials", outcomes.len())));
+                        return Err(NodeError::Timeout(format!(
+                            "the world went away after {} of {expected} trials",
+                            outcomes.len()
+                        )));
                     }
                 }
                 Err(e) => {
@@ -348,7 +397,8 @@ mod tests {
         let msgs = [raw("/a"), raw("/b"), raw("/a"), raw("/c")];
         let bag = std::path::Path::new("some/bag");
         assert_eq!(select(&msgs, &[], bag).unwrap().len(), 4);
-        let picked: Vec<&str> = select(&msgs, &["/a".into(), "/c".into()], bag).unwrap().iter().map(|m| m.topic()).collect();
+        let picked: Vec<&str> =
+            select(&msgs, &["/a".into(), "/c".into()], bag).unwrap().iter().map(|m| m.topic()).collect();
         assert_eq!(picked, ["/a", "/a", "/c"]);
         let e = select(&msgs, &["/nope".into()], bag).unwrap_err().to_string();
         assert!(e.contains("/nope") && e.contains("some/bag") && e.contains("/a, /b, /c"), "{e}");

@@ -11,8 +11,8 @@ use crate::dyad::{DrawSource, Experiment};
 use crate::error::{NodeError, SimError};
 use crate::interface::msgs::Expectation;
 use crate::interface::std_types::{agent_pose, maze_markers, MarkerArray, PoseStamped, StdString};
-use crate::interface::{AgentAction, AgentDiagnostics, MazeLayout, TrialOutcome, WorldState};
 use crate::interface::to_rows::{Diagnostics, PlayedTrial};
+use crate::interface::{AgentAction, AgentDiagnostics, MazeLayout, TrialOutcome, WorldState};
 use crate::maze::{Cell, Move, Seat};
 use crate::ros_args::RosArgs;
 use async_signal::{Signal, Signals};
@@ -50,7 +50,8 @@ impl DrawSource for WorldDraws {
 
 /// Splits `-p` into this node's parameters and experiment overrides.
 pub fn split_params(args: &RosArgs, node_params: &[&str]) -> (Vec<(String, String)>, RosArgs) {
-    let (mine, rest): (Vec<_>, Vec<_>) = args.params.iter().cloned().partition(|(k, _)| node_params.contains(&k.as_str()));
+    let (mine, rest): (Vec<_>, Vec<_>) =
+        args.params.iter().cloned().partition(|(k, _)| node_params.contains(&k.as_str()));
     (mine, RosArgs { params: rest, ..args.clone() })
 }
 
@@ -266,7 +267,13 @@ async fn play_trial(
             let pose = agent_pose(&exp.maze.grid, Cell::from_index(world.cell(*seat)), super::now_stamp());
             pose_pub.publish(pose).map_err(|e| io(&format!("{e:?}")))?;
         }
-        let expect = Expectation { agents: &names, n_cells: exp.maze.grid.n_cells(), run: run as u32, trial: trial as u32, step: t as u32 + 1 };
+        let expect = Expectation {
+            agents: &names,
+            n_cells: exp.maze.grid.n_cells(),
+            run: run as u32,
+            trial: trial as u32,
+            step: t as u32 + 1,
+        };
         let mut moves: [Option<Move>; 2] = [None, None];
         let deadline = Instant::now() + step_timeout;
         while moves.iter().any(Option::is_none) {
@@ -290,7 +297,8 @@ async fn play_trial(
                 Wake::Received(r) => r,
                 Wake::Signal => return Ok(None),
                 Wake::Timeout => {
-                    let missing: Vec<&str> = Seat::BOTH.iter().filter(|s| moves[s.index()].is_none()).map(|s| s.name()).collect();
+                    let missing: Vec<&str> =
+                        Seat::BOTH.iter().filter(|s| moves[s.index()].is_none()).map(|s| s.name()).collect();
                     reason = format!("timeout: {}", missing.join(", "));
                     break;
                 }

@@ -15,8 +15,19 @@ white_best_short_g_mean,white_best_short_g_std\n",
         let _ = write!(
             s,
             "{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            t.trial, t.runs, t.success, t.red, t.blue, t.fail, t.long[0], t.long[1], t.perimeter[0],
-            t.perimeter[1], t.kl_mean, t.kl_trimmed_mean, t.kl_trimmed_band
+            t.trial,
+            t.runs,
+            t.success,
+            t.red,
+            t.blue,
+            t.fail,
+            t.long[0],
+            t.long[1],
+            t.perimeter[0],
+            t.perimeter[1],
+            t.kl_mean,
+            t.kl_trimmed_mean,
+            t.kl_trimmed_band
         );
         for p in &t.prior {
             for b in p {
@@ -26,8 +37,14 @@ white_best_short_g_mean,white_best_short_g_std\n",
         let _ = writeln!(
             s,
             ",{},{},{},{},{},{},{},{}",
-            t.entropy[0], t.entropy[1], t.p_long[0], t.p_long[1], t.white_best_long_g.0,
-            t.white_best_long_g.1, t.white_best_short_g.0, t.white_best_short_g.1
+            t.entropy[0],
+            t.entropy[1],
+            t.p_long[0],
+            t.p_long[1],
+            t.white_best_long_g.0,
+            t.white_best_long_g.1,
+            t.white_best_short_g.0,
+            t.white_best_short_g.1
         );
     }
     s
@@ -39,12 +56,25 @@ pub fn table(summaries: &[TrialSummary], runs: &[RunSummary]) -> String {
     let _ = writeln!(
         s,
         "{:>5} {:>4} {:>7} {:>5} {:>5} {:>5} {:>7} {:>7} {:>9} {:>9} {:>22} {:>22} {:>6} {:>6}",
-        "trial", "runs", "success", "red", "blue", "fail", "W_long", "G_long", "KL_mean", "KL_trim",
-        "white_prior(BB..RR)", "grey_prior(BB..RR)", "H_w", "H_g"
+        "trial",
+        "runs",
+        "success",
+        "red",
+        "blue",
+        "fail",
+        "W_long",
+        "G_long",
+        "KL_mean",
+        "KL_trim",
+        "white_prior(BB..RR)",
+        "grey_prior(BB..RR)",
+        "H_w",
+        "H_g"
     );
     for t in summaries {
         let b = |p: &[f64; 4]| format!("{:.2}/{:.2}/{:.2}/{:.2}", p[0], p[1], p[2], p[3]);
-        let _ = writeln!(
+        let _ =
+            writeln!(
             s,
             "{:>5} {:>4} {:>7.3} {:>5.2} {:>5.2} {:>5.2} {:>7.2} {:>7.2} {:>9.4} {:>9.4} {:>22} {:>22} {:>6.3} {:>6.3}",
             t.trial, t.runs, t.success, t.red, t.blue, t.fail, t.long[0], t.long[1], t.kl_mean,

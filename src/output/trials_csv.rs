@@ -6,12 +6,36 @@ use std::fmt::Write as _;
 
 /// Column names, in order.
 pub const HEADER: &[&str] = &[
-    "run", "trial", "outcome", "t_end", "white_path", "grey_path", "white_class", "grey_class",
-    "white_perimeter", "grey_perimeter", "white_goal", "grey_goal", "kl_step2", "kl_prior",
-    "white_b1", "white_b2", "white_b3", "white_b4", "white_entropy",
-    "grey_b1", "grey_b2", "grey_b3", "grey_b4", "grey_entropy",
-    "white_p_long", "grey_p_long", "white_best_long_g", "white_best_short_g",
-    "grey_best_long_g", "grey_best_short_g",
+    "run",
+    "trial",
+    "outcome",
+    "t_end",
+    "white_path",
+    "grey_path",
+    "white_class",
+    "grey_class",
+    "white_perimeter",
+    "grey_perimeter",
+    "white_goal",
+    "grey_goal",
+    "kl_step2",
+    "kl_prior",
+    "white_b1",
+    "white_b2",
+    "white_b3",
+    "white_b4",
+    "white_entropy",
+    "grey_b1",
+    "grey_b2",
+    "grey_b3",
+    "grey_b4",
+    "grey_entropy",
+    "white_p_long",
+    "grey_p_long",
+    "white_best_long_g",
+    "white_best_short_g",
+    "grey_best_long_g",
+    "grey_best_short_g",
 ];
 
 /// The header line with newline.
@@ -37,8 +61,20 @@ pub fn row_line(m: &TrialMetrics) -> String {
     let _ = write!(
         s,
         "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-        m.run, m.trial, m.outcome, m.t_end, path(w), path(g), w.class.name(), g.class.name(),
-        w.perimeter, g.perimeter, w.goal, g.goal, opt(m.kl_step2), m.kl_prior
+        m.run,
+        m.trial,
+        m.outcome,
+        m.t_end,
+        path(w),
+        path(g),
+        w.class.name(),
+        g.class.name(),
+        w.perimeter,
+        g.perimeter,
+        w.goal,
+        g.goal,
+        opt(m.kl_step2),
+        m.kl_prior
     );
     for a in [w, g] {
         for b in a.prior {
@@ -58,9 +94,8 @@ pub fn row_line(m: &TrialMetrics) -> String {
 pub fn parse(text: &str, file: &str) -> Result<Vec<TrialRow>, String> {
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().ok_or_else(|| format!("{file}: empty"))?.split(',').collect();
-    let col = |name: &str| {
-        header.iter().position(|h| *h == name).ok_or_else(|| format!("{file}: missing column `{name}`"))
-    };
+    let col =
+        |name: &str| header.iter().position(|h| *h == name).ok_or_else(|| format!("{file}: missing column `{name}`"));
     let idx: Vec<usize> = HEADER.iter().map(|h| col(h)).collect::<Result<_, _>>()?;
     let at = |name: &str| idx[HEADER.iter().position(|h| *h == name).unwrap_or(0)];
     let mut rows = Vec::new();
@@ -78,7 +113,11 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<TrialRow>, String> {
             v.parse::<f64>().map_err(|_| format!("{file}:{lineno}: `{name}` = {v:?} is not a number"))
         };
         let opt_num = |name: &str| -> Result<Option<f64>, String> {
-            if get(name)?.is_empty() { Ok(None) } else { num(name).map(Some) }
+            if get(name)?.is_empty() {
+                Ok(None)
+            } else {
+                num(name).map(Some)
+            }
         };
         let int = |name: &str| -> Result<usize, String> {
             let v = get(name)?;
@@ -103,7 +142,12 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<TrialRow>, String> {
             return Err(format!("{file}:{lineno}: `outcome` = {outcome:?} is not red/blue/fail"));
         }
         let prior = |seat: &str| -> Result<[f64; 4], String> {
-            Ok([num(&format!("{seat}_b1"))?, num(&format!("{seat}_b2"))?, num(&format!("{seat}_b3"))?, num(&format!("{seat}_b4"))?])
+            Ok([
+                num(&format!("{seat}_b1"))?,
+                num(&format!("{seat}_b2"))?,
+                num(&format!("{seat}_b3"))?,
+                num(&format!("{seat}_b4"))?,
+            ])
         };
         rows.push(TrialRow {
             run: int("run")?,

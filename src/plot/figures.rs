@@ -6,7 +6,8 @@ use plotters::prelude::*;
 
 type Res<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
-const CONTEXT_COLOURS: [RGBColor; 4] = [RGBColor(30, 90, 220), RGBColor(140, 80, 200), RGBColor(230, 140, 40), RGBColor(210, 30, 30)];
+const CONTEXT_COLOURS: [RGBColor; 4] =
+    [RGBColor(30, 90, 220), RGBColor(140, 80, 200), RGBColor(230, 140, 40), RGBColor(210, 30, 30)];
 const CONTEXT_NAMES: [&str; 4] = ["BB (both blue)", "BR", "RB", "RR (both red)"];
 
 fn n_trials(d: &PlotData) -> usize {
@@ -33,12 +34,18 @@ pub fn beliefs<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotData) 
         chart.configure_mesh().x_label_formatter(&|x| format!("{x:.0}")).x_desc("trial").y_desc("belief").draw()?;
         for &t in &d.changes_of_mind {
             let x = t as f64;
-            chart.draw_series(std::iter::once(Rectangle::new([(x - 0.3, 0.0), (x + 0.3, 1.0)], RGBColor(40, 170, 60).mix(0.35).filled())))?;
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(x - 0.3, 0.0), (x + 0.3, 1.0)],
+                RGBColor(40, 170, 60).mix(0.35).filled(),
+            )))?;
         }
         for c in 0..4 {
             let colour = CONTEXT_COLOURS[c];
             chart
-                .draw_series(LineSeries::new(d.trials.iter().map(|t| (t.trial as f64, t.prior[seat][c])), colour.stroke_width(2)))?
+                .draw_series(LineSeries::new(
+                    d.trials.iter().map(|t| (t.trial as f64, t.prior[seat][c])),
+                    colour.stroke_width(2),
+                ))?
                 .label(CONTEXT_NAMES[c])
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
         }
@@ -55,7 +62,12 @@ fn outcome_bars_on<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &PlotDa
         .x_label_area_size(28)
         .y_label_area_size(44)
         .build_cartesian_2d(0.5..n + 0.5, 0.0..1.0)?;
-    chart.configure_mesh().x_label_formatter(&|x| format!("{x:.0}")).x_desc("trial").y_desc("fraction of runs").draw()?;
+    chart
+        .configure_mesh()
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .x_desc("trial")
+        .y_desc("fraction of runs")
+        .draw()?;
     let bar = |x: f64, lo: f64, hi: f64, c: RGBColor| Rectangle::new([(x - 0.4, lo), (x + 0.4, hi)], c.filled());
     chart
         .draw_series(d.trials.iter().map(|t| bar(t.trial as f64, 0.0, t.red, RGBColor(210, 30, 30))))?
@@ -97,11 +109,8 @@ pub fn kl<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotData) -> Re
         .y_label_area_size(50)
         .build_cartesian_2d(0.5..n + 0.5, 0.0..top)?;
     chart.configure_mesh().x_label_formatter(&|x| format!("{x:.0}")).x_desc("trial").y_desc("KL (nats)").draw()?;
-    let band: Vec<(f64, f64)> = pts
-        .iter()
-        .map(|p| (p.0, p.1 + p.2))
-        .chain(pts.iter().rev().map(|p| (p.0, (p.1 - p.2).max(0.0))))
-        .collect();
+    let band: Vec<(f64, f64)> =
+        pts.iter().map(|p| (p.0, p.1 + p.2)).chain(pts.iter().rev().map(|p| (p.0, (p.1 - p.2).max(0.0)))).collect();
     chart.draw_series(std::iter::once(Polygon::new(band, RGBColor(120, 120, 220).mix(0.3).filled())))?;
     chart
         .draw_series(LineSeries::new(pts.iter().map(|p| (p.0, p.1)), RGBColor(20, 20, 140).stroke_width(2)))?
@@ -121,7 +130,12 @@ pub fn strategies<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotDat
         .x_label_area_size(30)
         .y_label_area_size(50)
         .build_cartesian_2d(0.5..n + 0.5, 0.0..1.0)?;
-    chart.configure_mesh().x_label_formatter(&|x| format!("{x:.0}")).x_desc("trial").y_desc("fraction of runs").draw()?;
+    chart
+        .configure_mesh()
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .x_desc("trial")
+        .y_desc("fraction of runs")
+        .draw()?;
     let series = [
         ("white long (M2)", RGBColor(90, 90, 90), 0usize, false),
         ("white perimeter", RGBColor(200, 120, 0), 0, true),
@@ -245,7 +259,13 @@ pub fn policy_values<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &Plot
         let lo = bars.first().map_or(-1.0, |b| b.g) * 1.05;
         let labels: Vec<String> = bars.iter().map(|b| b.policy.to_string()).collect();
         let mut chart = ChartBuilder::on(area)
-            .caption(format!("{agent} agent, trial 1, t = 1: −EFE per policy (orange long, blue corridor, grey wait) — {}", d.name), ("sans-serif", 17))
+            .caption(
+                format!(
+                    "{agent} agent, trial 1, t = 1: −EFE per policy (orange long, blue corridor, grey wait) — {}",
+                    d.name
+                ),
+                ("sans-serif", 17),
+            )
             .margin(8)
             .x_label_area_size(30)
             .y_label_area_size(60)
@@ -255,7 +275,11 @@ pub fn policy_values<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &Plot
             .x_labels(bars.len())
             .x_label_formatter(&|x| {
                 let i = x.round();
-                if (x - i).abs() < 1e-6 && i >= 0.0 { labels.get(i as usize).cloned().unwrap_or_default() } else { String::new() }
+                if (x - i).abs() < 1e-6 && i >= 0.0 {
+                    labels.get(i as usize).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
             })
             .x_desc("policy (original number), sorted by value")
             .y_desc("G = −EFE")
@@ -289,7 +313,8 @@ pub fn signalling_sweep<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &P
         ("Σ softmax(G), a > 0.5 (follower believed to go to the other goal)", 2, true, RGBColor(150, 150, 150)),
     ];
     for (name, col, other_side, colour) in series {
-        let mut pts: Vec<(f64, f64)> = d.sweep.iter().filter(|r| (r[0] > 0.5) == other_side).map(|r| (r[1], r[col])).collect();
+        let mut pts: Vec<(f64, f64)> =
+            d.sweep.iter().filter(|r| (r[0] > 0.5) == other_side).map(|r| (r[1], r[col])).collect();
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
         chart
             .draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))?
@@ -297,6 +322,11 @@ pub fn signalling_sweep<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &P
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
         chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
     }
-    chart.configure_series_labels().position(SeriesLabelPosition::UpperLeft).background_style(WHITE.mix(0.8)).border_style(BLACK).draw()?;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
     Ok(())
 }

@@ -3,9 +3,9 @@
 
 mod figures;
 
+use crate::error::PlotError;
 use crate::output::trials_csv;
 use crate::summary::{run_summaries, summarize, RunSummary, TrialRow, TrialSummary};
-use crate::error::PlotError;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -100,7 +100,8 @@ pub fn plot_dir(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, PlotError> {
     let data = load(dir)?;
     register_font()?;
     std::fs::create_dir_all(out).map_err(|e| PlotError::Input(format!("creating {}: {e}", out.display())))?;
-    let draw_err = |file: &Path, e: &dyn std::fmt::Display| PlotError::Draw { file: file.to_path_buf(), message: e.to_string() };
+    let draw_err =
+        |file: &Path, e: &dyn std::fmt::Display| PlotError::Draw { file: file.to_path_buf(), message: e.to_string() };
     let mut written = Vec::new();
     macro_rules! both {
         ($name:expr, $w:expr, $h:expr, $f:path) => {{

@@ -137,11 +137,9 @@ impl ForcedDraws<'_> {
     }
     fn step(&self, seat: Seat, t: usize) -> Result<&TraceStep, SimError> {
         let trial = self.trial()?;
-        trial
-            .agents
-            .get(seat.index())
-            .and_then(|a| a.steps.get(t))
-            .ok_or_else(|| SimError::Draw(format!("trial {}: step {} of {} is not in the trace", self.trial, t + 1, seat.name())))
+        trial.agents.get(seat.index()).and_then(|a| a.steps.get(t)).ok_or_else(|| {
+            SimError::Draw(format!("trial {}: step {} of {} is not in the trace", self.trial, t + 1, seat.name()))
+        })
     }
 }
 
@@ -173,7 +171,8 @@ impl DrawSource for ForcedDraws<'_> {
         index(o[m], "o_next")
     }
     fn reset_uniform(&mut self, seat: Seat) -> Result<f64, SimError> {
-        let draws = self.trial()?.reset_draws.ok_or_else(|| SimError::Draw(format!("trial {}: no reset draws", self.trial)))?;
+        let draws =
+            self.trial()?.reset_draws.ok_or_else(|| SimError::Draw(format!("trial {}: no reset draws", self.trial)))?;
         Ok(draws[seat.index()])
     }
 }

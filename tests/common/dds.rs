@@ -110,14 +110,26 @@ pub fn p(s: &str) -> String {
 
 /// `analyze BAG --out OUT` (must succeed); returns the trials.csv it wrote.
 pub fn analyze_bag(bag: &Path, out: &Path) -> String {
-    let a = Command::new(env!("CARGO_BIN_EXE_interactive_inference")).env("RUST_LOG", "warn").arg("analyze").arg(bag).arg("--out").arg(out).output().unwrap();
+    let a = Command::new(env!("CARGO_BIN_EXE_interactive_inference"))
+        .env("RUST_LOG", "warn")
+        .arg("analyze")
+        .arg(bag)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
     assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
     std::fs::read_to_string(out.join("trials.csv")).unwrap()
 }
 
 /// What `tests/peers/read_bag.py` decoded from a bag with each reader (JSON).
 pub fn read_bag(bag: &Path) -> serde_json::Value {
-    let out = Command::new(python()).arg(root().join("tests/peers/read_bag.py")).arg(bag).arg(root().join("msg")).output().unwrap();
+    let out = Command::new(python())
+        .arg(root().join("tests/peers/read_bag.py"))
+        .arg(bag)
+        .arg(root().join("msg"))
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     serde_json::from_slice(&out.stdout).expect("reader JSON")
 }

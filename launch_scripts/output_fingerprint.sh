@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# output_fingerprint.sh OUT_DIR [BIN]: writes every deterministic output of the CLI into
+# OUT_DIR, so that a refactor can be checked byte for byte against the outputs recorded
+# before it:
+#
+#   launch_scripts/output_fingerprint.sh /tmp/before      # on the old revision
+#   launch_scripts/output_fingerprint.sh /tmp/after       # on the new one
+#   diff -r /tmp/before /tmp/after && echo identical
+#
+# Covers, for every config of config/ and several seeds: simulate's trials.csv, steps.jsonl,
+# first_step_values.csv and signalling_sweep.csv, manifest.json without its command and git
+# revision, the bag's MCAP bytes and metadata.yaml, analyze of the bag, summarize; plus
+# policy-values and replay-trace of every golden trace. Offline only (no DDS).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:?usage: output_fingerprint.sh OUT_DIR [BIN]}
+bin=${2:-target/release/interactive_inference}
+[ -x "$bin" ] || { echo "no binary at $bin: build first" >&2; exit 2; }
+mkdir -p "$out"
+export RUST_LOG=error
+for cfg in config/*.yaml; do
+  name=$(basename "$cfg" .yaml)
+  for seed in default 1 7 424242; do
+    dir="$out/$name/seed_$seed"
+    seed_args=()
+    [ "$seed" = default ] || seed_args=(--seed "$seed")
+    "$bin" simulate --config "$cfg" --out "$dir" --runs 6 --steps --bag "$dir/bag" "${seed_args[@]}" >/dev/null
+    # The manifest names the command line and the build's git revision: drop those two.
+    python3 -c 'import json,sys; m=json.load(open(sys.argv[1])); m.pop("command"); m.pop("git_revision"); print(json.dumps(m, indent=1, sort_keys=True))' \
+      "$dir/manifest.json" > "$dir/manifest.stable.json"
+    rm "$dir/manifest.json"
+    # (the printed paths name OUT_DIR: written as OUT, so that two fingerprints compare)
+    "$bin" analyze "$dir/bag" --out "$dir/analysis" | sed "s#$out#OUT#g" > "$dir/analysis.txt"
+    "$bin" summarize "$dir" | sed "s#$out#OUT#g" > "$dir/summary.txt"
+  done
+  # The full default batch, trials.csv only.
+  "$bin" simulate --config "$cfg" --out "$out/$name/full" >/dev/null
+  rm "$out/$name/full/manifest.json"
+done
+for agent in 1 2; do
+  for cfg in config/sim1_leaderless.yaml config/sim2_leader_red.yaml; do
+    "$bin" policy-values --config "$cfg" --agent "$agent" > "$out/policy_values_$(basename "$cfg" .yaml)_$agent.txt"
+  done
+done
+"$bin" policy-values --config config/sim2_leader_red.yaml --agent 1 --sweep > "$out/sweep_sim2.txt"
+for trace in tests/fixtures/trace_*.json; do
+  "$bin" replay-trace "$trace" > "$out/replay_$(basename "$trace" .json).txt"
+done
+echo "fingerprint written to $out ($(find "$out" -type f | wc -l) files)"
