@@ -21,8 +21,7 @@ fn main() {
     let cfg = config::load(&path).expect("config");
     let exp = &cfg.experiment;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
-    let records =
-        pool.install(|| run_batch(exp, cfg.raw.seed, cfg.raw.runs, |_, recs| recs.to_vec(), || {})).expect("batch");
+    let records = pool.install(|| run_batch(exp, |_, recs| recs.to_vec(), || {})).expect("batch");
     let runs: Vec<_> = records.into_iter().enumerate().map(|(i, r)| (i + 1, r)).collect();
     let library = planning_library(&exp.plans, false);
     let tables =
@@ -36,7 +35,7 @@ fn main() {
         let _ = std::fs::remove_dir_all(&dir);
         let start = Instant::now();
         let mut bag = BagWriter::create(&dir, custom.clone()).expect("bag");
-        write_runs(&mut bag, &cfg, &runs, [&ids[0], &ids[1]]).expect("write");
+        write_runs(&mut bag, &cfg, &runs, &ids).expect("write");
         bag.finish().expect("finish");
         writes.push(start.elapsed());
     }
@@ -55,7 +54,7 @@ fn main() {
     let one_trial = [(1, runs[0].1[..1].to_vec())];
     let mut checkpoints = Vec::new();
     for _ in 0..200 {
-        write_runs(&mut bag, &cfg, &one_trial, [&ids[0], &ids[1]]).expect("write");
+        write_runs(&mut bag, &cfg, &one_trial, &ids).expect("write");
         let start = Instant::now();
         bag.checkpoint().expect("checkpoint");
         checkpoints.push(start.elapsed());

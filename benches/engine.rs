@@ -4,9 +4,10 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use interactive_inference::analysis::first_step;
 use interactive_inference::config;
-use interactive_inference::dyad::{run_trials, SeededDraws};
+use interactive_inference::dyad::SeededDraws;
 use interactive_inference::engine::{decide, StepInput, Workspace};
 use interactive_inference::maze::{build_agent_model, AgentBuild, Seat};
+use interactive_inference::protocol::run_trials;
 use std::path::PathBuf;
 
 fn experiment(name: &str) -> interactive_inference::dyad::Experiment {
@@ -44,7 +45,7 @@ fn decisions(c: &mut Criterion) {
     // its long route with one or more plans still allowed.
     let mut one = exp.clone();
     one.trials = 1;
-    let records = run_trials(&one, &mut SeededDraws::new(100, 1)).expect("trial");
+    let records = run_trials(&one, 1, |s| SeededDraws::new(100, s)).expect("trial");
     let steps = &records[0].play.steps[0];
     let t = 2.min(steps.len() - 1);
     let history: Vec<usize> = (1..=t).map(|i| steps[i].prev_corrected.unwrap_or(24)).collect();
@@ -70,7 +71,7 @@ fn trials(c: &mut Criterion) {
         c.bench_function(&format!("trial/{}", name.trim_end_matches(".yaml")), |b| {
             b.iter(|| {
                 run += 1;
-                run_trials(&exp, &mut SeededDraws::new(7, run)).expect("trial")
+                run_trials(&exp, run as usize, |s| SeededDraws::new(7, s)).expect("trial")
             })
         });
     }

@@ -2,10 +2,10 @@
 //! each, with the `trials.csv` rows `simulate` writes (no steps), on ONE thread.
 //! Run with `cargo bench --bench study`; prints seconds per experiment and in total.
 
+use interactive_inference::analysis::metrics::{plan_classes, trial_metrics};
 use interactive_inference::batch::run_batch;
 use interactive_inference::config;
 use interactive_inference::maze::Seat;
-use interactive_inference::metrics::{plan_classes, trial_metrics};
 use interactive_inference::output::trials_csv;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -31,8 +31,6 @@ fn main() {
             .install(|| {
                 run_batch(
                     exp,
-                    cfg.raw.seed,
-                    cfg.raw.runs,
                     |r, recs| {
                         recs.iter()
                             .map(|t| trials_csv::row_line(&trial_metrics(exp, r, t, &classes)))
@@ -45,7 +43,7 @@ fn main() {
         let secs = start.elapsed().as_secs_f64();
         bytes += rows.iter().map(String::len).sum::<usize>();
         total += secs;
-        println!("{:<36} {} runs x {} trials: {secs:.3} s", f, cfg.raw.runs, exp.trials);
+        println!("{:<36} {} runs x {} trials: {secs:.3} s", f, exp.runs, exp.trials);
     }
     println!("full study on one thread: {total:.3} s ({bytes} bytes of trials.csv rows)");
 }

@@ -23,18 +23,18 @@ pub enum ConfigError {
         source: std::io::Error,
     },
     /// The YAML is malformed, or has an unknown key or a value of the wrong type.
-    #[error("{file}: {message}")]
+    #[error("{origin}: {message}")]
     Parse {
-        /// File path.
-        file: PathBuf,
-        /// Parser message (names the key and position).
+        /// The file, or the command-line argument, that holds it.
+        origin: crate::config::ParamSource,
+        /// Parser message (names the key, or the position in the file).
         message: String,
     },
     /// A value parsed but is out of range or inconsistent.
-    #[error("{file}: `{key}` = {value}: {reason}")]
+    #[error("{origin}: `{key}` = {value}: {reason}")]
     Invalid {
-        /// File path.
-        file: PathBuf,
+        /// The file, or the command-line argument, the value came from.
+        origin: crate::config::ParamSource,
         /// Dotted key below `ros__parameters`.
         key: String,
         /// The offending value as written.

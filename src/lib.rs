@@ -9,7 +9,7 @@
 //!
 //! | layer | modules | I/O |
 //! |---|---|---|
-//! | generic engine | [`engine`], [`numeric`] | none |
+//! | generic engine | [`engine`] (with [`engine::numeric`]) | none |
 //! | joint maze model | [`maze`] | none |
 //! | dyad protocol and runs | [`dyad`], [`batch`] | none (threads only) |
 //! | analyses | [`metrics`], [`summary`], [`analysis`] | none |
@@ -76,11 +76,9 @@ pub mod engine;
 pub mod error;
 pub mod interface;
 pub mod maze;
-pub mod metrics;
 pub mod nodes;
-pub mod numeric;
 pub mod output;
 pub mod plot;
+pub mod protocol;
 pub mod ros_args;
-pub mod summary;
 pub mod trace;

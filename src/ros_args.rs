@@ -1,13 +1,10 @@
 //! ROS 2 command-line arguments (`--ros-args … [--]`), as `ros2 run` and launch files pass
 //! them: `-r/--remap FROM:=TO` (including `__node:=` and `__ns:=`), `-p/--param NAME:=VALUE`,
 //! `--params-file FILE`, `--log-level LEVEL`. Anything else inside `--ros-args` is kept in
-//! `unsupported` so the node can warn about it (decision 0011). Parameter overrides are merged
-//! into a parameter file's `ros__parameters` by dotted name and then parsed and validated
-//! like the file itself.
+//! `unsupported` so the node can warn about it (decision 0011). `config::ParamTree` merges the
+//! parameter file and the `-p` overrides.
 
-use crate::config::{self, ExperimentConfig};
-use crate::error::ConfigError;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Parsed ROS arguments plus the program's own arguments.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -81,52 +78,6 @@ impl RosArgs {
     pub fn remap<'a>(&'a self, topic: &'a str) -> &'a str {
         self.remaps.iter().rev().find(|(from, _)| from == topic).map_or(topic, |(_, to)| to.as_str())
     }
-
-    /// Loads the experiment from the last `--params-file`, with `-p` overrides applied.
-    pub fn experiment(&self) -> Result<ExperimentConfig, ConfigError> {
-        let Some(file) = self.params_files.last() else {
-            return Err(ConfigError::Parse {
-                file: PathBuf::from("<command line>"),
-                message: "no --params-file given (e.g. --ros-args --params-file config/sim1_leaderless.yaml)".into(),
-            });
-        };
-        let text = std::fs::read_to_string(file).map_err(|source| ConfigError::Read { file: file.clone(), source })?;
-        let merged = apply_overrides(file, &text, &self.params)?;
-        config::parse(file, &merged)
-    }
-}
-
-/// Sets each dotted `name` below `ros__parameters` of the single node section to the YAML
-/// `value`, and returns the new text.
-pub fn apply_overrides(file: &Path, text: &str, params: &[(String, String)]) -> Result<String, ConfigError> {
-    let err = |message: String| ConfigError::Parse { file: file.to_path_buf(), message };
-    if params.is_empty() {
-        return Ok(text.to_string());
-    }
-    let mut doc: serde_yaml::Value = serde_yaml::from_str(text).map_err(|e| err(e.to_string()))?;
-    let section = doc
-        .as_mapping_mut()
-        .and_then(|m| m.values_mut().next())
-        .and_then(|v| v.get_mut("ros__parameters"))
-        .ok_or_else(|| err("no node section with ros__parameters to override".into()))?;
-    for (name, value) in params {
-        let parsed: serde_yaml::Value =
-            serde_yaml::from_str(value).map_err(|e| err(format!("-p {name}:={value}: {e}")))?;
-        let mut node = &mut *section;
-        let parts: Vec<&str> = name.split('.').collect();
-        for (i, part) in parts.iter().enumerate() {
-            let map = node
-                .as_mapping_mut()
-                .ok_or_else(|| err(format!("-p {name}: `{}` is not a group of parameters", parts[..i].join("."))))?;
-            let key = serde_yaml::Value::String((*part).to_string());
-            if i + 1 == parts.len() {
-                map.insert(key, parsed.clone());
-                break;
-            }
-            node = map.entry(key).or_insert_with(|| serde_yaml::Value::Mapping(Default::default()));
-        }
-    }
-    serde_yaml::to_string(&doc).map_err(|e| err(e.to_string()))
 }
 
 #[cfg(test)]
@@ -154,22 +105,5 @@ mod tests {
         assert_eq!(a.unsupported, ["--enclave /x"]);
         assert!(parse(args("--ros-args -p novalue")).unwrap_err().contains("NAME:=VALUE"));
         assert!(parse(args("--ros-args --params-file")).unwrap_err().contains("needs a value"));
-    }
-
-    #[test]
-    fn overrides_reach_the_validated_experiment_and_bad_ones_name_the_key() {
-        let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("config/sim2_leader_red.yaml");
-        let text = std::fs::read_to_string(&file).unwrap();
-        let merged =
-            apply_overrides(&file, &text, &[("white.alpha".into(), "32.0".into()), ("trials".into(), "5".into())])
-                .unwrap();
-        let cfg = config::parse(&file, &merged).unwrap();
-        assert_eq!(cfg.experiment.agents[0].precision.alpha, 32.0);
-        assert_eq!(cfg.experiment.trials, 5);
-        let bad = apply_overrides(&file, &text, &[("white.alpha".into(), "-1.0".into())]).unwrap();
-        let e = config::parse(&file, &bad).unwrap_err().to_string();
-        assert!(e.contains("white.alpha") && e.contains("-1"), "{e}");
-        let unknown = apply_overrides(&file, &text, &[("white.gamma".into(), "1.0".into())]).unwrap();
-        assert!(config::parse(&file, &unknown).unwrap_err().to_string().contains("gamma"));
     }
 }

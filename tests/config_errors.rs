@@ -22,7 +22,7 @@ fn shipped_configs_parse_to_the_experiments_of_model_md_11() {
         assert_eq!(e.agents[0].role, white, "{file}");
         assert_eq!(e.agents[1].role, Role::Follower, "{file}");
         assert_eq!(e.joint_goal.map(|g| g.name()), goal, "{file}");
-        assert_eq!((cfg.raw.runs, e.trials), (runs, trials), "{file}");
+        assert_eq!((cfg.experiment.runs, e.trials), (runs, trials), "{file}");
         assert_eq!((e.agents[0].precision.alpha, e.agents[1].precision.alpha), (64.0, 128.0));
         assert_eq!((e.agents[0].start.number(), e.agents[1].start.number()), (19, 3));
         assert_eq!(cfg.node, "/**");
@@ -82,9 +82,10 @@ fn other_grids_and_plans_are_accepted() {
     let cfg = parse(Path::new("small.yaml"), &text).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(cfg.experiment.maze.grid.n_cells(), 9);
     assert_eq!(cfg.experiment.plans.len(), 4);
-    let mut draws = interactive_inference::dyad::SeededDraws::new(1, 1);
     let mut exp = cfg.experiment;
     exp.trials = 4;
-    let records = interactive_inference::dyad::run_trials(&exp, &mut draws).unwrap();
+    let records =
+        interactive_inference::protocol::run_trials(&exp, 1, |s| interactive_inference::dyad::SeededDraws::new(1, s))
+            .unwrap();
     assert_eq!(records.len(), 4);
 }

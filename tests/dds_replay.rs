@@ -74,10 +74,14 @@ fn world_and_grey_columns(csv: &str) -> Vec<Vec<String>> {
 fn read(bag: &Path) -> serde_json::Value {
     let mut v = read_bag(bag);
     // The recorder drains topic by topic, so messages of different topics may interleave
-    // differently from the original: compare the per-topic lists as sets where they mix seats.
+    // differently from the original: where a list mixes the seats' topics, compare each seat's
+    // messages in their order (a stable sort by seat) or as sets.
     for reader in ["rosbags", "mcap"] {
         if let Some(list) = v[reader]["first_steps"].as_array_mut() {
             list.sort_by_key(|x| x.to_string());
+        }
+        if let Some(list) = v[reader]["poses"].as_array_mut() {
+            list.sort_by_key(|x| x[0].to_string());
         }
     }
     v

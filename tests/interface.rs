@@ -2,11 +2,13 @@
 //! CDR bytes as the `rosbags` Python package produces from the `.msg` text, and rejection of
 //! malformed or out-of-range messages.
 
+use interactive_inference::interface::boundary::{SeatDiagnostics, Session};
 use interactive_inference::interface::msg_def::parse;
-use interactive_inference::interface::msgs::Expectation;
 use interactive_inference::interface::{
     decode, encode, AgentAction, AgentDiagnostics, MazeLayout, RosMessage, Time, TrialOutcome, WorldState,
 };
+use interactive_inference::maze::Seat;
+use interactive_inference::protocol::{SeatAction, StepState};
 use std::path::PathBuf;
 
 fn samples() -> (MazeLayout, WorldState, AgentAction, AgentDiagnostics, TrialOutcome) {
@@ -197,23 +199,28 @@ fn malformed_bytes_are_errors_not_panics() {
 }
 
 #[test]
-fn out_of_range_stale_and_unknown_messages_are_rejected() {
+fn malformed_and_out_of_range_messages_are_rejected_at_the_wire_boundary() {
     let (_, state, action, diag, _) = samples();
-    let agents = vec!["white".to_string(), "grey".to_string()];
-    let e = Expectation { agents: &agents, n_cells: 21, run: 3, trial: 7, step: 2 };
-    assert_eq!(action.validate(&e).unwrap(), 1);
-    state.validate(&e).unwrap();
-    diag.validate().unwrap();
+    let cfg = interactive_inference::config::load(
+        &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("config/sim2_leader_red.yaml"),
+    )
+    .unwrap();
+    let session = Session::of(&cfg.experiment);
+    let a = SeatAction::try_from((&action, &session)).unwrap();
+    assert_eq!((a.seat, a.key.step), (Seat::Grey, 2));
+    StepState::try_from((&state, &session)).unwrap();
+    SeatDiagnostics::try_from((&diag, &session)).unwrap();
     let bad_actions = [
         AgentAction { agent: "black".into(), ..action.clone() },
-        AgentAction { step: 1, ..action.clone() },
-        AgentAction { trial: 8, ..action.clone() },
+        AgentAction { step: 0, ..action.clone() },
+        AgentAction { step: 10, ..action.clone() },
+        AgentAction { trial: 31, ..action.clone() },
         AgentAction { r#move: 0, ..action.clone() },
         AgentAction { r#move: 9, ..action.clone() },
         AgentAction { predicted_other_move: 6, ..action.clone() },
     ];
     for a in bad_actions {
-        let err = a.validate(&e).unwrap_err().to_string();
+        let err = SeatAction::try_from((&a, &session)).unwrap_err().to_string();
         assert!(err.starts_with("rejected message"), "{err}");
     }
     for s in [
@@ -224,15 +231,15 @@ fn out_of_range_stale_and_unknown_messages_are_rejected() {
         WorldState { observed_cells: vec![15], ..state.clone() },
         WorldState { observed_cells: vec![15, 30], ..state.clone() },
     ] {
-        assert!(s.validate(&e).is_err(), "{s:?}");
+        assert!(StepState::try_from((&s, &session)).is_err(), "{s:?}");
     }
     let mut nan = diag.clone();
     nan.context_belief[0] = f64::NAN;
-    assert!(nan.validate().is_err());
+    assert!(SeatDiagnostics::try_from((&nan, &session)).is_err());
     let mut short = diag.clone();
     short.policy_values.pop();
-    assert!(short.validate().is_err());
+    assert!(SeatDiagnostics::try_from((&short, &session)).is_err());
     let mut unnormalised = diag;
     unnormalised.context_belief = [0.5, 0.5, 0.5, 0.5];
-    assert!(unnormalised.validate().is_err());
+    assert!(SeatDiagnostics::try_from((&unnormalised, &session)).is_err());
 }

@@ -1,12 +1,13 @@
 //! Property tests of the engine: normalisation, non-negative divergences, G = −(risk +
 //! ambiguity), structured sums equal dense ones, determinism under a seed.
 
-use interactive_inference::dyad::{belief_update, run_trials, SeededDraws};
+use interactive_inference::dyad::{belief_update, SeededDraws};
+use interactive_inference::engine::numeric::kl_divergence;
 use interactive_inference::engine::{decide, DenseLikelihood, Likelihood, PrecisionParams, StepInput, Workspace};
 use interactive_inference::maze::{
     build_agent_model, paper_plans, AgentBuild, AgentModel, Goal, Maze, ModelVariant, Role, Seat,
 };
-use interactive_inference::numeric::kl_divergence;
+use interactive_inference::protocol::run_trials;
 use proptest::prelude::*;
 
 fn normalised(v: Vec<f64>) -> Vec<f64> {
@@ -126,8 +127,8 @@ proptest! {
         let cfg = interactive_inference::config::load(&std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("config/sim2_leader_red.yaml")).unwrap();
         let mut exp = cfg.experiment;
         exp.trials = 3;
-        let a = run_trials(&exp, &mut SeededDraws::new(seed, run)).unwrap();
-        let b = run_trials(&exp, &mut SeededDraws::new(seed, run)).unwrap();
+        let a = run_trials(&exp, run as usize, |s| SeededDraws::new(seed, s)).unwrap();
+        let b = run_trials(&exp, run as usize, |s| SeededDraws::new(seed, s)).unwrap();
         for (x, y) in a.iter().zip(&b) {
             prop_assert_eq!(&x.play.steps[0], &y.play.steps[0]);
             prop_assert_eq!(&x.play.steps[1], &y.play.steps[1]);
@@ -196,7 +197,7 @@ fn every_variant_runs_whole_trials() {
         let mut exp = base.experiment.clone();
         set(&mut exp.variant);
         exp.trials = 4;
-        let records = run_trials(&exp, &mut SeededDraws::new(3, 1)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let records = run_trials(&exp, 1, |s| SeededDraws::new(3, s)).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(records.len(), 4, "{name}");
         for r in &records {
             for steps in &r.play.steps {
@@ -225,7 +226,8 @@ fn every_variant_runs_whole_trials() {
                 e.trials = 4;
                 e
             },
-            &mut SeededDraws::new(3, 1),
+            1,
+            |s| SeededDraws::new(3, s),
         )
         .unwrap();
         let differs = records.iter().zip(&reference).any(|(a, b)| {

@@ -233,7 +233,7 @@ fn other_checkable_quantities_of_model_md_13_3() {
     let (_, off21) = MoveTransition::identity(21, 25).ln_entries();
     assert!((off4 + 16.00000045).abs() < 1e-8, "{off4}");
     assert!((off21 + 16.0000024).abs() < 1e-7, "{off21}");
-    let c4: Vec<f64> = interactive_inference::numeric::softmax(&[-6.0, 5.0, 6.0]);
+    let c4: Vec<f64> = interactive_inference::engine::numeric::softmax(&[-6.0, 5.0, 6.0]);
     assert!(
         (c4[0] - 4.491759e-6).abs() < 1e-12 && (c4[1] - 0.2689402).abs() < 1e-7 && (c4[2] - 0.7310553).abs() < 1e-7
     );

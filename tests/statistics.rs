@@ -9,12 +9,14 @@
 
 mod common;
 
+use interactive_inference::analysis::metrics::{plan_classes, trial_metrics};
+use interactive_inference::analysis::summary::{
+    block_mean, run_summaries, summarize, RunSummary, TrialRow, TrialSummary,
+};
 use interactive_inference::batch::run_batch;
 use interactive_inference::config;
 use interactive_inference::maze::Seat;
-use interactive_inference::metrics::{plan_classes, trial_metrics};
 use interactive_inference::output::trials_csv;
-use interactive_inference::summary::{block_mean, run_summaries, summarize, RunSummary, TrialRow, TrialSummary};
 use std::sync::OnceLock;
 
 struct Study {
@@ -26,12 +28,10 @@ struct Study {
 fn run(file: &str) -> Study {
     let cfg = config::load(&common::config(file)).expect("config");
     let exp = &cfg.experiment;
-    assert_eq!((cfg.raw.runs, exp.trials), (100, 30), "{file}: the claims are stated for 100 × 30");
+    assert_eq!((cfg.experiment.runs, exp.trials), (100, 30), "{file}: the claims are stated for 100 × 30");
     let classes = [plan_classes(exp, Seat::White), plan_classes(exp, Seat::Grey)];
     let csv: String = run_batch(
         exp,
-        cfg.raw.seed,
-        cfg.raw.runs,
         |r, recs| recs.iter().map(|t| trials_csv::row_line(&trial_metrics(exp, r, t, &classes))).collect::<String>(),
         || {},
     )

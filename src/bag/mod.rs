@@ -10,7 +10,7 @@ pub mod seat_script;
 
 use mcap_file::McapFile;
 
-use crate::interface::std_types::TypeName;
+use crate::interface::schema::MessageSchema;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -31,83 +31,6 @@ pub enum BagError {
     /// MCAP or CDR encoding.
     #[error("bag encoding: {0}")]
     Encode(String),
-}
-
-/// A message type with its `.msg` text (the MCAP `ros2msg` schema).
-pub trait BagMessage: TypeName + Serialize {
-    /// Full schema: the `.msg` text, then every dependency after a separator line.
-    fn schema() -> String;
-}
-
-const SEPARATOR: &str = "================================================================================";
-fn with_time_dependency(text: &str) -> String {
-    format!("{}\n{SEPARATOR}\n{}", text.trim_end(), std_schemas::TIME)
-}
-
-macro_rules! bag_message {
-    ($($t:ty),*) => {
-        $(impl BagMessage for $t {
-            fn schema() -> String {
-                with_time_dependency(<$t as crate::interface::RosMessage>::MSG_TEXT)
-            }
-        })*
-    };
-}
-bag_message!(
-    crate::interface::MazeLayout,
-    crate::interface::WorldState,
-    crate::interface::AgentAction,
-    crate::interface::AgentDiagnostics,
-    crate::interface::TrialOutcome
-);
-
-/// Dependency sections (`MSG: name` and its text) of the standard types we publish.
-mod std_schemas {
-    pub const HEADER: &str = "MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n";
-    pub const TIME: &str = "MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n";
-    pub const DURATION: &str = "MSG: builtin_interfaces/Duration\nint32 sec\nuint32 nanosec\n";
-    pub const POSE: &str = "MSG: geometry_msgs/Pose\nPoint position\nQuaternion orientation\n";
-    pub const POINT: &str = "MSG: geometry_msgs/Point\nfloat64 x\nfloat64 y\nfloat64 z\n";
-    pub const QUATERNION: &str = "MSG: geometry_msgs/Quaternion\nfloat64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n";
-    pub const VECTOR3: &str = "MSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n";
-    pub const COLOR: &str = "MSG: std_msgs/ColorRGBA\nfloat32 r\nfloat32 g\nfloat32 b\nfloat32 a\n";
-    pub const COMPRESSED_IMAGE: &str =
-        "MSG: sensor_msgs/CompressedImage\nstd_msgs/Header header\nstring format\nuint8[] data\n";
-    pub const UV: &str = "MSG: visualization_msgs/UVCoordinate\nfloat32 u\nfloat32 v\n";
-    pub const MESH_FILE: &str = "MSG: visualization_msgs/MeshFile\nstring filename\nuint8[] data\n";
-    /// `visualization_msgs/Marker` as of Jazzy (constants left out: decoders need only fields).
-    pub const MARKER: &str = "MSG: visualization_msgs/Marker\nstd_msgs/Header header\nstring ns\nint32 id\nint32 type\nint32 action\n\
-        geometry_msgs/Pose pose\ngeometry_msgs/Vector3 scale\nstd_msgs/ColorRGBA color\nbuiltin_interfaces/Duration lifetime\n\
-        bool frame_locked\ngeometry_msgs/Point[] points\nstd_msgs/ColorRGBA[] colors\nstring texture_resource\n\
-        sensor_msgs/CompressedImage texture\nUVCoordinate[] uv_coordinates\nstring text\nstring mesh_resource\n\
-        MeshFile mesh_file\nbool mesh_use_embedded_materials\n";
-}
-
-fn with_dependencies(text: &str, deps: &[&str]) -> String {
-    std::iter::once(text).chain(deps.iter().copied()).collect::<Vec<_>>().join(&format!("{SEPARATOR}\n"))
-}
-
-impl BagMessage for crate::interface::std_types::PoseStamped {
-    fn schema() -> String {
-        use std_schemas::*;
-        with_dependencies("std_msgs/Header header\ngeometry_msgs/Pose pose\n", &[HEADER, TIME, POSE, POINT, QUATERNION])
-    }
-}
-
-impl BagMessage for crate::interface::std_types::MarkerArray {
-    fn schema() -> String {
-        use std_schemas::*;
-        with_dependencies(
-            "Marker[] markers\n",
-            &[MARKER, HEADER, TIME, POSE, POINT, QUATERNION, VECTOR3, COLOR, DURATION, COMPRESSED_IMAGE, UV, MESH_FILE],
-        )
-    }
-}
-
-impl BagMessage for crate::interface::std_types::StdString {
-    fn schema() -> String {
-        "string data\n".to_string()
-    }
 }
 
 /// The MCAP header's library field.
@@ -162,7 +85,7 @@ impl BagWriter {
     }
 
     /// Appends `msg` on `topic` at `t_ns` (log and publish time).
-    pub fn write<T: BagMessage>(&mut self, topic: &str, t_ns: u64, msg: &T) -> Result<(), BagError> {
+    pub fn write<T: MessageSchema>(&mut self, topic: &str, t_ns: u64, msg: &T) -> Result<(), BagError> {
         let data = crate::interface::encode(msg).map_err(|e| BagError::Encode(e.to_string()))?;
         self.append(topic, || (T::ros_type(), T::schema()), t_ns, &data)
     }

@@ -3,11 +3,10 @@
 
 use super::{BagError, BagWriter};
 use crate::config::ExperimentConfig;
-use crate::dyad::TrialRecord;
-use crate::interface::from_core;
+use crate::dyad::{Experiment, TrialRecord};
 use crate::interface::std_types::{agent_pose, maze_markers};
-use crate::interface::Time;
-use crate::maze::{Cell, Seat};
+use crate::interface::topics::Topic;
+use crate::interface::{boundary, from_core, Time};
 
 /// A simulated clock: 1 s after the epoch at the start, 10 ms per step, 1 µs between messages.
 #[derive(Debug, Clone, Copy)]
@@ -29,51 +28,55 @@ impl SimClock {
 }
 
 /// Writes the latched layout, markers and parameters, then every trial of every run in order,
-/// as the world and agent nodes publish them.
+/// as the world and agent nodes publish them. `ids[seat]` maps the seat's plan indices to plan
+/// numbers.
 pub fn write_runs(
     bag: &mut BagWriter,
     cfg: &ExperimentConfig,
     runs: &[(usize, Vec<TrialRecord>)],
-    ids: [&[u16]; 2],
+    ids: &[Vec<u16>],
 ) -> Result<(), BagError> {
     let exp = &cfg.experiment;
     let mut clock = SimClock::default();
     let (t, stamp) = clock.tick(0);
-    bag.write("/maze/layout", t, &from_core::layout(exp, &cfg.raw.maze.rows, stamp))?;
-    bag.write("/maze/markers", t, &maze_markers(&exp.maze, stamp))?;
-    bag.write("/world/parameters", t, &from_core::parameters(cfg))?;
+    bag.write(&Topic::Layout.absolute(), t, &from_core::layout(exp, stamp))?;
+    bag.write(&Topic::Markers.absolute(), t, &maze_markers(&exp.maze, stamp))?;
+    bag.write(&Topic::Parameters.absolute(), t, &from_core::parameters(cfg))?;
     for (run, records) in runs {
         for rec in records {
-            let steps = rec.play.steps[0].len().min(rec.play.steps[1].len());
-            for step in 0..steps {
-                let (t, stamp) = clock.tick(10_000_000);
-                let state = from_core::world_state(*run, rec, step, stamp);
-                bag.write("/world/state", t, &state)?;
-                for (seat, &cell) in Seat::BOTH.iter().zip(&state.cells) {
-                    let (t, stamp) = clock.tick(1_000);
-                    let pose = agent_pose(&exp.maze.grid, Cell::from_index(usize::from(cell) - 1), stamp);
-                    bag.write(&format!("/agents/{}/pose", seat.name()), t, &pose)?;
-                }
-                for seat in Seat::BOTH {
-                    let i = seat.index();
-                    let s = &rec.play.steps[i][step];
-                    let (t, stamp) = clock.tick(1_000);
-                    bag.write("/agents/action", t, &from_core::action(seat, (*run, rec.trial), s, stamp))?;
-                    let agent = &rec.agents[i];
-                    let diag = from_core::diagnostics(
-                        seat,
-                        (*run, rec.trial),
-                        (agent.goal, &agent.prior_belief),
-                        s,
-                        ids[i],
-                        stamp,
-                    );
-                    bag.write(&format!("/agents/{}/diagnostics", seat.name()), t, &diag)?;
-                }
-            }
-            let (t, stamp) = clock.tick(10_000_000);
-            bag.write("/world/outcome", t, &from_core::outcome(*run, rec, stamp))?;
+            write_trial(bag, exp, (*run, rec), ids, &mut clock)?;
         }
     }
     Ok(())
+}
+
+fn write_trial(
+    bag: &mut BagWriter,
+    exp: &Experiment,
+    (run, rec): (usize, &TrialRecord),
+    ids: &[Vec<u16>],
+    clock: &mut SimClock,
+) -> Result<(), BagError> {
+    let steps = rec.play.steps.iter().map(Vec::len).min().unwrap_or(0);
+    for step in 0..steps {
+        let (t, stamp) = clock.tick(10_000_000);
+        let state = from_core::step_state(run, rec, step);
+        bag.write(&Topic::State.absolute(), t, &boundary::world_state(&state, stamp))?;
+        for (&seat, &cell) in exp.seats().iter().zip(&state.cells) {
+            let (t, stamp) = clock.tick(1_000);
+            bag.write(&Topic::Pose(seat).absolute(), t, &agent_pose(&exp.maze.grid, cell, stamp))?;
+        }
+        for (i, &seat) in exp.seats().iter().enumerate() {
+            let s = &rec.play.steps[i][step];
+            let (t, stamp) = clock.tick(1_000);
+            let action = from_core::seat_action(seat, state.key, s);
+            bag.write(&Topic::Action.absolute(), t, &boundary::action(&action, stamp))?;
+            let agent = &rec.agents[i];
+            let prior = (agent.goal, agent.prior_belief.as_slice());
+            let diag = from_core::diagnostics(seat, state.key, prior, s, &ids[i], stamp);
+            bag.write(&Topic::Diagnostics(seat).absolute(), t, &diag)?;
+        }
+    }
+    let (t, stamp) = clock.tick(10_000_000);
+    bag.write(&Topic::Outcome.absolute(), t, &boundary::outcome(&from_core::trial_end(run, rec), stamp))
 }

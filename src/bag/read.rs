@@ -2,12 +2,15 @@
 //! as `trials.csv` rows computed by the same metrics as `simulate` (for `analyze`).
 
 use super::BagError;
+use crate::analysis::rows::{Diagnostics, PlayedTrial};
 use crate::config;
 use crate::dyad::Experiment;
+use crate::interface::boundary::{SeatDiagnostics, Session};
 use crate::interface::std_types::StdString;
-use crate::interface::to_rows::{Diagnostics, PlayedTrial};
+use crate::interface::topics::Topic;
 use crate::interface::{decode, AgentDiagnostics, TrialOutcome, WorldState};
 use crate::maze::{Cell, Seat};
+use crate::protocol::{StepState, TrialEnd, TrialKey};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
@@ -98,8 +101,6 @@ pub fn messages_of(bytes: &[u8], path: &Path) -> Result<(Vec<RawMessage>, bool),
 pub struct RecordedBag {
     /// The experiment, from `custom_data.config` of `metadata.yaml`.
     pub experiment: Experiment,
-    /// The raw parameters it was validated from.
-    pub raw: config::RawParams,
     /// Every complete message, in file order (which is recording order).
     pub messages: Vec<RawMessage>,
     /// A record could not be read (e.g. the partial tail of a killed writer); the messages
@@ -149,13 +150,13 @@ pub fn read_messages(dir: &Path) -> Result<RecordedBag, BagError> {
             )
         })??,
     };
-    let experiment = config::validate(&meta_path, &raw).map_err(|e| io(&meta_path, &e))?;
-    Ok(RecordedBag { experiment, raw, messages, truncated })
+    let experiment = config::validate_file(&meta_path, &raw).map_err(|e| io(&meta_path, &e))?;
+    Ok(RecordedBag { experiment, messages, truncated })
 }
 
 /// The config in the first `world/parameters` message, if any (an error if it is unreadable).
 fn config_from_parameters(messages: &[RawMessage]) -> Option<Result<config::RawParams, BagError>> {
-    let m = messages.iter().find(|m| m.topic().ends_with("world/parameters"))?;
+    let m = messages.iter().find(|m| Topic::from_recorded(m.topic(), &Seat::BOTH) == Some(Topic::Parameters))?;
     let bad = |e: &dyn std::fmt::Display| BagError::Encode(format!("{}: {e}", m.topic()));
     Some(
         decode::<StdString>(&m.data)
@@ -165,60 +166,42 @@ fn config_from_parameters(messages: &[RawMessage]) -> Option<Result<config::RawP
     )
 }
 
-/// Reads a bag directory written by `simulate --bag` (or a recorder of the same topics).
+/// Reads a bag directory written by `simulate --bag` (or a recorder of the same topics): the
+/// trials it holds, every message checked at the wire boundary as a live one would be.
 pub fn read_bag(dir: &Path) -> Result<BagContents, BagError> {
-    let RecordedBag { experiment, messages, truncated, .. } = read_messages(dir)?;
-    let n_cells = experiment.maze.grid.n_cells();
+    let RecordedBag { experiment, messages, truncated } = read_messages(dir)?;
+    let session = Session::of(&experiment);
     let mut diags = Diagnostics::new(&experiment);
-    let mut paths: BTreeMap<(u32, u32), [Vec<Cell>; 2]> = BTreeMap::new();
+    let mut paths: BTreeMap<TrialKey, Vec<Vec<Cell>>> = BTreeMap::new();
     let mut played = Vec::new();
     let mut rejected = usize::from(truncated);
-    let diag_topics = Seat::BOTH.map(|s| format!("/agents/{}/diagnostics", s.name()));
     for m in &messages {
-        let topic = m.topic();
-        if topic.ends_with("/world/state") {
-            match decode::<WorldState>(&m.data) {
-                Ok(s) if s.cells.len() == 2 && s.cells.iter().all(|&c| c >= 1 && usize::from(c) <= n_cells) => {
-                    let p = paths.entry((s.run, s.trial)).or_default();
-                    for (i, &c) in s.cells.iter().enumerate() {
-                        p[i].push(Cell::from_index(usize::from(c) - 1));
-                    }
-                }
-                _ => rejected += 1,
-            }
-        } else if topic.ends_with("/world/outcome") {
-            match decode::<TrialOutcome>(&m.data) {
-                Ok(o)
-                    if o.final_cells.len() == 2
-                        && o.final_cells.iter().all(|&c| c >= 1 && usize::from(c) <= n_cells) =>
-                {
-                    let mut p = paths.remove(&(o.run, o.trial)).unwrap_or_default();
-                    for (i, &c) in o.final_cells.iter().enumerate() {
-                        p[i].push(Cell::from_index(usize::from(c) - 1));
-                    }
-                    let outcome = match o.outcome.as_str() {
-                        "red" => "red",
-                        "blue" => "blue",
-                        _ => "fail",
-                    };
-                    played.push(PlayedTrial {
-                        run: o.run,
-                        trial: o.trial,
-                        outcome,
-                        t_end: o.steps as usize,
-                        paths: p,
-                        reason: o.reason,
-                    });
-                }
-                _ => rejected += 1,
-            }
-        } else if let Some(seat) = diag_topics.iter().position(|d| topic.ends_with(d.as_str())) {
-            match decode::<AgentDiagnostics>(&m.data) {
-                Ok(d) => diags.add(seat, &d),
-                Err(_) => rejected += 1,
-            }
-        }
+        let accepted = match Topic::from_recorded(m.topic(), experiment.seats()) {
+            Some(Topic::State) => checked::<WorldState, StepState>(m, &session).map(|s| {
+                let p = paths.entry(s.key.trial).or_insert_with(|| vec![Vec::new(); s.cells.len()]);
+                p.iter_mut().zip(&s.cells).for_each(|(p, &c)| p.push(c));
+            }),
+            Some(Topic::Outcome) => checked::<TrialOutcome, TrialEnd>(m, &session).map(|e| {
+                let mut p = paths.remove(&e.key).unwrap_or_else(|| vec![Vec::new(); e.final_cells.len()]);
+                p.iter_mut().zip(&e.final_cells).for_each(|(p, &c)| p.push(c));
+                played.push(PlayedTrial::new(&e, p));
+            }),
+            Some(Topic::Diagnostics(seat)) => checked::<AgentDiagnostics, SeatDiagnostics>(m, &session)
+                .and_then(|d| diags.add(seat, &d).then_some(()).ok_or(())),
+            _ => Ok(()),
+        };
+        rejected += usize::from(accepted.is_err());
     }
     let (trials_csv, outcomes_csv) = diags.rows(&experiment, &played);
     Ok(BagContents { experiment, trials_csv, outcomes_csv, rejected })
+}
+
+/// A recorded message decoded as `W` and checked into `C`.
+fn checked<W, C>(m: &RawMessage, session: &Session<'_>) -> Result<C, ()>
+where
+    W: serde::de::DeserializeOwned,
+    for<'a> C: TryFrom<(&'a W, &'a Session<'a>)>,
+{
+    let wire: W = decode(&m.data).map_err(|_| ())?;
+    C::try_from((&wire, session)).map_err(|_| ())
 }

@@ -1,6 +1,6 @@
 use anyhow::Context as _;
+use interactive_inference::analysis::summary::{run_summaries, summarize};
 use interactive_inference::output::{summary_csv, trials_csv};
-use interactive_inference::summary::{run_summaries, summarize};
 use std::path::PathBuf;
 use std::process::ExitCode;
 

@@ -1,12 +1,15 @@
 use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
+use interactive_inference::analysis::metrics::{plan_classes, trial_metrics};
 use interactive_inference::analysis::{first_step, signalling_sweep, SWEEP_GRID};
 use interactive_inference::batch::run_batch;
-use interactive_inference::config;
-use interactive_inference::maze::policies::policy_table;
+use interactive_inference::config::{ExperimentConfig, ParamTree};
+use interactive_inference::dyad::{Experiment, TrialRecord};
+use interactive_inference::engine::PolicyFilter;
+use interactive_inference::maze::policies::{planning_library, policy_table};
 use interactive_inference::maze::{Role, Seat};
-use interactive_inference::metrics::{plan_classes, trial_metrics};
-use interactive_inference::output::{manifest, steps_jsonl, trials_csv};
+use interactive_inference::output::provenance::Provenance;
+use interactive_inference::output::{steps_jsonl, trials_csv};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -41,105 +44,116 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    let mut cfg = config::load(&a.config)?;
-    if let Some(t) = a.trials {
-        cfg.raw.trials = t;
-        cfg.experiment = config::validate(&cfg.file, &cfg.raw)?;
-    }
-    if let Some(n) = a.runs {
-        if n == 0 {
-            anyhow::bail!("--runs must be at least 1");
-        }
-        cfg.raw.runs = n;
-    }
-    if let Some(s) = a.seed {
-        cfg.raw.seed = s;
-    }
+    let cfg = load_config(&a)?;
     if let Some(n) = a.threads {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("setting up threads")?;
     }
-    let (exp, runs, seed) = (&cfg.experiment, cfg.raw.runs, cfg.raw.seed);
+    let exp = &cfg.experiment;
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let classes = [plan_classes(exp, Seat::White), plan_classes(exp, Seat::Grey)];
-    let library = interactive_inference::maze::policies::planning_library(
-        &exp.plans,
-        exp.variant.policy_filter == interactive_inference::engine::PolicyFilter::RecedingHorizon,
-    );
-    let tables = [policy_table(&library, Seat::White)?, policy_table(&library, Seat::Grey)?];
-    let bar = ProgressBar::new(runs as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} runs ({elapsed}, eta {eta})")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar.set_prefix(exp.name.clone());
     let start = std::time::Instant::now();
-    let results = run_batch(
-        exp,
-        seed,
-        runs,
-        |run, records| {
-            let rows: String =
-                records.iter().map(|r| trials_csv::row_line(&trial_metrics(exp, run, r, &classes))).collect();
-            let steps = a.steps.then(|| steps_jsonl::lines(run, records, [&tables[0], &tables[1]]));
-            let kept = a.bag.is_some().then(|| records.to_vec());
-            (rows, steps, kept)
-        },
-        || bar.inc(1),
-    )?;
-    bar.finish_and_clear();
+    let batch = run_simulation(exp, a.steps, a.bag.is_some())?;
     let elapsed = start.elapsed();
-    let mut csv = trials_csv::header_line();
-    let mut steps = String::new();
-    let mut kept = Vec::new();
-    for (run, (rows, st, records)) in results.into_iter().enumerate() {
-        csv.push_str(&rows);
-        if let Some(st) = st {
-            steps.push_str(&st?);
-        }
-        if let Some(r) = records {
-            kept.push((run + 1, r));
-        }
-    }
     if let Some(dir) = &a.bag {
-        let mut custom = std::collections::BTreeMap::new();
-        custom.insert("experiment".to_string(), exp.name.clone());
-        custom.insert("seed".to_string(), seed.to_string());
-        custom.insert("runs".to_string(), runs.to_string());
-        custom.insert("crate_version".to_string(), env!("CARGO_PKG_VERSION").to_string());
-        custom.insert("config".to_string(), serde_yaml::to_string(&cfg.raw).context("config to YAML")?);
-        custom.insert("rng".to_string(), manifest::RNG_DESCRIPTION.to_string());
+        let custom = Provenance::of(&cfg).bag_custom_data(None).context("config to YAML")?;
         let mut bag = interactive_inference::bag::BagWriter::create(dir, custom)?;
-        let ids: Vec<Vec<u16>> = tables.iter().map(|t| (0..t.len()).map(|k| t.id(k)).collect()).collect();
-        interactive_inference::bag::offline::write_runs(&mut bag, &cfg, &kept, [&ids[0], &ids[1]])?;
+        interactive_inference::bag::offline::write_runs(&mut bag, &cfg, &batch.records, &batch.plan_ids)?;
         bag.finish()?;
         log::info!("bag written to {}", dir.display());
     }
-    let write = |name: &str, text: &str| {
-        let path = a.out.join(name);
-        std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))
-    };
-    write("trials.csv", &csv)?;
-    let mut files = vec!["trials.csv", "first_step_values.csv"];
-    if a.steps {
-        write("steps.jsonl", &steps)?;
-        files.push("steps.jsonl");
-    }
-    write("first_step_values.csv", &first_step_csv(exp)?)?;
-    if let Some(seat) = Seat::BOTH.into_iter().find(|&s| exp.agent(s).role == Role::Leader) {
-        write("signalling_sweep.csv", &sweep_csv(exp, seat)?)?;
-        files.push("signalling_sweep.csv");
-    }
-    files.push("manifest.json");
-    let command: Vec<String> = std::env::args().collect();
-    write("manifest.json", &manifest::manifest_json(&cfg, &command, seed, runs, &files)?)?;
+    write_outputs(&a, &cfg, &batch)?;
     log::info!(
-        "{}: {runs} runs x {} trials in {:.2} s -> {}",
+        "{}: {} runs x {} trials in {:.2} s -> {}",
         exp.name,
+        exp.runs,
         exp.trials,
         elapsed.as_secs_f64(),
         a.out.display()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// The config with `--runs`, `--trials` and `--seed` merged in before it is parsed.
+fn load_config(a: &Args) -> anyhow::Result<ExperimentConfig> {
+    let mut tree = ParamTree::load(&a.config)?;
+    let overrides = [("runs", a.runs.map(|n| n.to_string())), ("trials", a.trials.map(|n| n.to_string()))];
+    for (name, value) in overrides.into_iter().chain([("seed", a.seed.map(|s| s.to_string()))]) {
+        if let Some(value) = value {
+            tree.set(name, &value, format!("--{name} {value}"))?;
+        }
+    }
+    Ok(tree.experiment()?)
+}
+
+/// A batch's outputs, in run order.
+struct Batch {
+    csv: String,
+    steps: Option<String>,
+    /// The runs' records, for the bag.
+    records: Vec<(usize, Vec<TrialRecord>)>,
+    /// Plan numbers of each seat's policy table.
+    plan_ids: Vec<Vec<u16>>,
+}
+
+fn run_simulation(exp: &Experiment, with_steps: bool, keep_records: bool) -> anyhow::Result<Batch> {
+    let classes = [plan_classes(exp, Seat::White), plan_classes(exp, Seat::Grey)];
+    let library = planning_library(&exp.plans, exp.variant.policy_filter == PolicyFilter::RecedingHorizon);
+    let tables = exp.seats().iter().map(|&s| policy_table(&library, s)).collect::<Result<Vec<_>, _>>()?;
+    let bar = ProgressBar::new(exp.runs as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} runs ({elapsed}, eta {eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_prefix(exp.name.clone());
+    let results = run_batch(
+        exp,
+        |run, records| {
+            let rows: String =
+                records.iter().map(|r| trials_csv::row_line(&trial_metrics(exp, run, r, &classes))).collect();
+            let steps = with_steps.then(|| steps_jsonl::lines(run, records, &tables));
+            (rows, steps, keep_records.then(|| records.to_vec()))
+        },
+        || bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    let mut batch = Batch {
+        csv: trials_csv::header_line(),
+        steps: with_steps.then(String::new),
+        records: Vec::new(),
+        plan_ids: tables.iter().map(|t| (0..t.len()).map(|k| t.id(k)).collect()).collect(),
+    };
+    for (run, (rows, steps, records)) in results.into_iter().enumerate() {
+        batch.csv.push_str(&rows);
+        if let (Some(all), Some(st)) = (batch.steps.as_mut(), steps) {
+            all.push_str(&st?);
+        }
+        if let Some(r) = records {
+            batch.records.push((run + 1, r));
+        }
+    }
+    Ok(batch)
+}
+
+/// trials.csv, steps.jsonl, the first-step values, the leader's sweep and manifest.json.
+fn write_outputs(a: &Args, cfg: &ExperimentConfig, batch: &Batch) -> anyhow::Result<()> {
+    let exp = &cfg.experiment;
+    let write = |name: &str, text: &str| {
+        let path = a.out.join(name);
+        std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))
+    };
+    write("trials.csv", &batch.csv)?;
+    let mut files = vec!["trials.csv", "first_step_values.csv"];
+    if let Some(steps) = &batch.steps {
+        write("steps.jsonl", steps)?;
+        files.push("steps.jsonl");
+    }
+    write("first_step_values.csv", &first_step_csv(exp)?)?;
+    if let Some(seat) = exp.seats().iter().copied().find(|&s| exp.agent(s).role == Role::Leader) {
+        write("signalling_sweep.csv", &sweep_csv(exp, seat)?)?;
+        files.push("signalling_sweep.csv");
+    }
+    files.push("manifest.json");
+    let command: Vec<String> = std::env::args().collect();
+    write("manifest.json", &Provenance::of(cfg).manifest_json(&command, &files)?)
 }
 
 /// Both agents' policy values at trial 1, step 1 (deterministic; the Fig. S1 / S5 bars).

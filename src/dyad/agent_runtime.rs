@@ -8,43 +8,16 @@
 //!    other-position states.
 //!
 //! Every draw names its purpose and seat, so each agent's draws form one sequence
-//! (decision 0002).
+//! (decision 0002). The model is passed to each call, so that the runtime and the session
+//! that owns the model can live side by side in a seat machine.
 
 use super::draws::DrawSource;
-use crate::engine::{decide, Beliefs, Decision, Workspace};
+use super::records::StepRecord;
+use crate::engine::numeric::softmax;
+use crate::engine::{decide, Beliefs, Workspace};
 use crate::error::SimError;
 use crate::maze::model::{factor, modality};
 use crate::maze::{AgentModel, Cell, JointAction, Move, Seat};
-use crate::numeric::softmax;
-
-/// Everything recorded about one agent's step (the fixture's step object).
-#[derive(Debug, Clone, PartialEq)]
-pub struct StepRecord {
-    /// Step, 0-based.
-    pub t: usize,
-    /// Process states used at this step, after the exchange (own, context, other).
-    pub state: [usize; 3],
-    /// Observations used at this step, after the exchange.
-    pub observations: [usize; 4],
-    /// Own sampled joint action of the previous step, before correction.
-    pub prev_sampled: Option<usize>,
-    /// Previous joint action after the exchange put in the other's actual move.
-    pub prev_corrected: Option<usize>,
-    /// Private other position before the exchange resampled it.
-    pub other_before_exchange: Option<usize>,
-    /// Own observation of the other before the exchange overwrote it.
-    pub other_obs_before_exchange: Option<usize>,
-    /// Distribution the exchange resampled the private other position from.
-    pub exchange_distribution: Option<Vec<f64>>,
-    /// The engine's output.
-    pub decision: Decision,
-    /// Sampled joint action (0-based).
-    pub action: usize,
-    /// Process states for the next step (before the next exchange); `None` at the horizon.
-    pub next_state: Option<[usize; 3]>,
-    /// Observations for the next step; `None` at the horizon.
-    pub next_observations: Option<[usize; 4]>,
-}
 
 /// What the exchange of MODEL.md §8 hands to the receiver.
 #[derive(Debug, Clone, Copy)]
@@ -52,7 +25,7 @@ pub struct PartnerView {
     /// The move the partner executed at the previous step.
     pub partner_move: Move,
     /// The partner's own-position observation at this step.
-    pub partner_observation: usize,
+    pub partner_observation: Cell,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -66,9 +39,8 @@ struct Exchanged {
 
 /// One agent's state within a trial.
 #[derive(Debug)]
-pub struct AgentRuntime<'m> {
+pub struct AgentRuntime {
     seat: Seat,
-    model: &'m AgentModel,
     state: [usize; 3],
     observations: [usize; 4],
     posterior: Option<Beliefs>,
@@ -77,9 +49,9 @@ pub struct AgentRuntime<'m> {
     steps: Vec<StepRecord>,
 }
 
-impl<'m> AgentRuntime<'m> {
+impl AgentRuntime {
     /// At the start of a trial: own position, private context, other's position.
-    pub fn new(seat: Seat, model: &'m AgentModel, own: Cell, other: Cell) -> Self {
+    pub fn new(seat: Seat, model: &AgentModel, own: Cell, other: Cell) -> Self {
         let state = [own.index(), model.true_context.index(), other.index()];
         // The reference fills o(1) but never reads it; use the most likely outcomes.
         let mut observations = [0; 4];
@@ -88,16 +60,7 @@ impl<'m> AgentRuntime<'m> {
             a.column(&state, &mut col);
             observations[g] = argmax(&col);
         }
-        Self {
-            seat,
-            model,
-            state,
-            observations,
-            posterior: None,
-            history: Vec::new(),
-            exchanged: None,
-            steps: Vec::new(),
-        }
+        Self { seat, state, observations, posterior: None, history: Vec::new(), exchanged: None, steps: Vec::new() }
     }
 
     /// Which seat.
@@ -134,14 +97,15 @@ impl<'m> AgentRuntime<'m> {
     /// the other observations are drawn from the private process (MODEL.md §7.2(e)).
     pub fn observe(
         &mut self,
+        model: &AgentModel,
         t: usize,
-        own_cell: usize,
-        own_observation: usize,
+        own_cell: Cell,
+        own_observation: Cell,
         draws: &mut dyn DrawSource,
     ) -> Result<(), SimError> {
-        self.state[factor::OWN] = own_cell;
-        self.observations[modality::OWN] = own_observation;
-        for (g, a) in self.model.model.likelihoods().iter().enumerate().skip(1) {
+        self.state[factor::OWN] = own_cell.index();
+        self.observations[modality::OWN] = own_observation.index();
+        for (g, a) in model.model.likelihoods().iter().enumerate().skip(1) {
             let mut col = vec![0.0; a.n_outcomes()];
             a.column(&self.state, &mut col);
             self.observations[g] = draws.observation(self.seat, t, g, &col)?;
@@ -154,7 +118,13 @@ impl<'m> AgentRuntime<'m> {
     }
 
     /// MODEL.md §8 EXCHANGE at step `t` > 0.
-    pub fn exchange(&mut self, t: usize, view: PartnerView, draws: &mut dyn DrawSource) -> Result<(), SimError> {
+    pub fn exchange(
+        &mut self,
+        model: &AgentModel,
+        t: usize,
+        view: PartnerView,
+        draws: &mut dyn DrawSource,
+    ) -> Result<(), SimError> {
         let mine = self
             .history
             .last()
@@ -166,13 +136,13 @@ impl<'m> AgentRuntime<'m> {
             *last = prev_corrected;
         }
         let other_obs_before = self.observations[modality::OTHER];
-        self.observations[modality::OTHER] = view.partner_observation;
-        let n = self.model.model.factor_sizes()[factor::OTHER];
+        self.observations[modality::OTHER] = view.partner_observation.index();
+        let n = model.model.factor_sizes()[factor::OTHER];
         let mut probe = self.state;
         let v: Vec<f64> = (0..n)
             .map(|j| {
                 probe[factor::OTHER] = j;
-                crate::engine::decide::log_likelihood_at(&self.model.model, &self.observations, &probe)
+                crate::engine::decide::log_likelihood_at(&model.model, &self.observations, &probe)
             })
             .collect();
         let distribution = softmax(&v);
@@ -186,12 +156,13 @@ impl<'m> AgentRuntime<'m> {
     /// advance the context and other-position states. Returns the own move.
     pub fn act(
         &mut self,
+        model: &AgentModel,
         t: usize,
         horizon: usize,
         draws: &mut dyn DrawSource,
         ws: &mut Workspace,
     ) -> Result<Move, SimError> {
-        let model = &self.model.model;
+        let model = &model.model;
         let input = crate::engine::StepInput {
             t,
             observations: &self.observations,

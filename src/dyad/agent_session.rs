@@ -5,7 +5,7 @@
 use super::belief_update::{update_belief, AgentOutcomeView};
 use super::draws::DrawSource;
 use super::experiment::{Experiment, NewBelief};
-use super::run::AgentTrial;
+use super::records::AgentTrial;
 use crate::error::SimError;
 use crate::maze::model::set_context_prior;
 use crate::maze::{build_agent_model, AgentModel, Context, Goal, Role, Seat};
@@ -101,7 +101,7 @@ impl AgentSession {
         reached: Option<Goal>,
         last_posterior: Option<&[f64]>,
         draws: &mut dyn DrawSource,
-    ) -> Result<(AgentTrial, Option<f64>), SimError> {
+    ) -> Result<AgentTrial, SimError> {
         let reset = match reached {
             None => Some(draws.reset_uniform(self.seat)?),
             Some(_) => None,
@@ -128,8 +128,9 @@ impl AgentSession {
             salience: self.rebuilt.then(|| built.model.salience.clone()),
             true_context: built.model.true_context,
             next_belief: next.clone(),
+            reset_draw: reset,
         };
         self.belief = next;
-        Ok((record, reset))
+        Ok(record)
     }
 }

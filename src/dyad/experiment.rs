@@ -41,19 +41,27 @@ pub struct ChangeOfMind {
     pub belief: NewBelief,
 }
 
-/// A complete experiment.
+/// A complete experiment with its run plan: everything a simulation, a node or an analysis
+/// needs, validated once (config files parse into it, see `config`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Experiment {
     /// Short name (e.g. `sim1_leaderless`).
     pub name: String,
+    /// Base seed of the batch (decision 0002). Outputs name it beside the experiment.
+    #[serde(skip)]
+    pub seed: u64,
+    /// Runs (repetitions) of the batch.
+    #[serde(skip)]
+    pub runs: usize,
     /// Maze.
     #[serde(skip)]
     pub maze: Maze,
     /// Plan library, shared by both agents.
     #[serde(skip)]
     pub plans: Vec<DyadPlan>,
-    /// Agents in seat order (white, grey).
-    pub agents: [AgentSetup; 2],
+    /// Agents in seat order (white, grey): one per seat of [`Experiment::seats`]. The model
+    /// is dyadic; constructors refuse any other number (decision 0016).
+    pub agents: Vec<AgentSetup>,
     /// The leader's goal (required when an agent leads).
     pub joint_goal: Option<Goal>,
     /// Variant switches.
@@ -72,7 +80,29 @@ fn serialize_cell<S: serde::Serializer>(c: &Cell, s: S) -> Result<S::Ok, S::Erro
     s.serialize_u64(c.number() as u64)
 }
 
+/// Seats the model knows, in order.
+const SEATS: [Seat; 2] = Seat::BOTH;
+
 impl Experiment {
+    /// The seats of this experiment, in seat order (the order of every per-seat list in
+    /// messages and outputs).
+    pub fn seats(&self) -> &[Seat] {
+        &SEATS[..self.agents.len().min(SEATS.len())]
+    }
+
+    /// Checks that `agents` holds one setup per seat of the dyadic model.
+    pub fn check_seats(agents: &[AgentSetup]) -> Result<(), String> {
+        if agents.len() == SEATS.len() {
+            return Ok(());
+        }
+        Err(format!(
+            "{} agents: the model is dyadic and needs exactly {} ({}); see decision 0016 for N agents",
+            agents.len(),
+            SEATS.len(),
+            SEATS.map(Seat::name).join(", ")
+        ))
+    }
+
     /// The setup of one seat.
     pub fn agent(&self, seat: Seat) -> &AgentSetup {
         &self.agents[seat.index()]

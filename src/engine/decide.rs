@@ -9,10 +9,8 @@ use super::efe::evaluate_policies;
 pub use super::efe::Workspace;
 use super::model::GenerativeModel;
 use super::options::{LikelihoodConditioning, PolicyFilter, StatePrior};
-use crate::numeric::{dot, ln_eps, softmax, softmax_in_place};
-
-/// Per-factor categorical beliefs (posterior marginals `X_f`).
-pub type Beliefs = Vec<Vec<f64>>;
+pub use super::values::{Beliefs, PolicyValue};
+use crate::engine::numeric::{dot, ln_eps, softmax, softmax_in_place};
 
 /// What the agent knows at step `t` (0-based) before deciding.
 #[derive(Debug, Clone, Copy)]
@@ -27,17 +25,6 @@ pub struct StepInput<'a> {
     pub previous: Option<&'a Beliefs>,
     /// Executed (corrected) controls of the trial so far; the last one drives `ln B`.
     pub history: &'a [usize],
-}
-
-/// Value of one policy: `g = −(risk + ambiguity)`; larger is better.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PolicyValue {
-    /// `G_π` (= −EFE).
-    pub g: f64,
-    /// Summed risk `Σ_τ Σ_g KL-like term Σ_o q (ln q − ln C)`.
-    pub risk: f64,
-    /// Summed expected ambiguity that entered `g` (zero in the risk-only variant).
-    pub ambiguity: f64,
 }
 
 /// Result of one step: everything the reference records (MODEL.md §7.1).

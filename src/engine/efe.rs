@@ -14,10 +14,10 @@
 //! [`Transition::control_key`]: super::Transition::control_key
 //! [`Likelihood::summarise`]: super::Likelihood::summarise
 
-use super::decide::{Beliefs, PolicyValue};
 use super::likelihood::risk_of;
 use super::model::GenerativeModel;
 use super::options::EfeTerms;
+use super::values::{Beliefs, PolicyValue};
 
 /// Reusable buffers of the policy evaluation (no allocation per node once warm).
 #[derive(Debug, Default)]
@@ -184,12 +184,12 @@ fn build_factor_tries(
         ensure_len(&mut trie.beliefs, n_nodes * trie.size);
         trie.beliefs[..trie.size].copy_from_slice(&posterior[f]);
         ensure_len(&mut trie.mass, n_nodes);
-        trie.mass[0] = crate::numeric::sum(&posterior[f]);
+        trie.mass[0] = crate::engine::numeric::sum(&posterior[f]);
         for node in 1..n_nodes {
             let (done, rest) = trie.beliefs.split_at_mut(node * trie.size);
             let p = trie.parent[node] as usize;
             b.propagate(trie.action[node], &done[p * trie.size..(p + 1) * trie.size], &mut rest[..trie.size]);
-            trie.mass[node] = crate::numeric::sum(&rest[..trie.size]);
+            trie.mass[node] = crate::engine::numeric::sum(&rest[..trie.size]);
         }
         // Summaries of every node, per modality.
         for (g, a) in likelihoods.iter().enumerate() {

@@ -5,7 +5,7 @@
 //! serves any model; structured models (the joint maze) implement the same trait with the sums of
 //! MODEL.md §17.3 done in closed form.
 
-use crate::numeric::{ln_eps, P0};
+use crate::engine::numeric::{ln_eps, P0};
 use std::fmt::Debug;
 
 /// One outcome modality's likelihood `A_g[o | s_1, …, s_F]`, already normalised.

@@ -4,9 +4,11 @@ pub mod decide;
 pub mod efe;
 pub mod likelihood;
 pub mod model;
+pub mod numeric;
 pub mod options;
 pub mod policy;
 pub mod transition;
+pub mod values;
 
 pub use decide::{decide, Beliefs, Decision, PolicyValue, StepInput, Workspace};
 pub use likelihood::{DenseLikelihood, Likelihood};

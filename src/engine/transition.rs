@@ -1,6 +1,6 @@
 //! Transition mappings `B_f[u]` (MODEL.md §5.1): one hidden factor's dynamics under a control.
 
-use crate::numeric::{ln_eps, P0};
+use crate::engine::numeric::{ln_eps, P0};
 use std::fmt::Debug;
 
 /// One factor's transition `B_f[u][to, from]`, already normalised.

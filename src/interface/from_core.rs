@@ -1,60 +1,44 @@
-//! Messages built from the core's records, shared by the nodes and the offline bag writer.
+//! Messages and protocol values built from the core's records, shared by the nodes and the
+//! offline bag writer.
 
-use super::{AgentAction, AgentDiagnostics, MazeLayout, Time, TrialOutcome, WorldState};
+use super::{AgentDiagnostics, MazeLayout, Time};
 use crate::dyad::{Experiment, StepRecord, TrialRecord};
-use crate::maze::model::factor;
-use crate::maze::{Goal, JointAction, Seat};
+use crate::maze::model::{factor, modality};
+use crate::maze::{Cell, Goal, JointAction, Seat};
+use crate::protocol::{SeatAction, StepKey, StepState, TrialEnd, TrialKey};
 
-/// The latched `world/parameters`: the run's config (as parsed, overrides applied), seed,
-/// runs, crate version and RNG, as JSON. `config_file` names where it came from.
+/// The latched `world/parameters`: the run's provenance as JSON.
 pub fn parameters(cfg: &crate::config::ExperimentConfig) -> super::std_types::StdString {
-    let json = serde_json::json!({
-        "config_file": cfg.file.display().to_string(),
-        "config": cfg.raw,
-        "experiment": cfg.experiment,
-        "seed": cfg.raw.seed,
-        "runs": cfg.raw.runs,
-        "crate_version": env!("CARGO_PKG_VERSION"),
-        "rng": crate::output::manifest::RNG_DESCRIPTION,
-    });
-    super::std_types::StdString { data: json.to_string() }
+    super::std_types::StdString { data: crate::output::provenance::Provenance::of(cfg).parameters_json() }
 }
 
-/// The layout message of an experiment (`rows` as written in its config).
-pub fn layout(exp: &Experiment, rows: &[String], stamp: Time) -> MazeLayout {
+/// The layout message of an experiment.
+pub fn layout(exp: &Experiment, stamp: Time) -> MazeLayout {
     let g = &exp.maze.grid;
     MazeLayout {
         stamp,
         experiment: exp.name.clone(),
         n_rows: g.n_rows() as u32,
         n_cols: g.n_cols() as u32,
-        rows: rows.to_vec(),
+        rows: g.rows(),
         red_goal: exp.maze.red.number() as u16,
         blue_goal: exp.maze.blue.number() as u16,
         corridor: exp.maze.corridor.iter().map(|c| c.number() as u16).collect(),
-        agent_names: Seat::BOTH.iter().map(|s| s.name().to_string()).collect(),
+        agent_names: exp.seats().iter().map(|s| s.name().to_string()).collect(),
         agent_starts: exp.agents.iter().map(|a| a.start.number() as u16).collect(),
     }
 }
 
-/// An agent's action message for its step record.
-pub fn action(seat: Seat, (run, trial): (usize, usize), s: &StepRecord, stamp: Time) -> AgentAction {
+/// The action a step record answers with.
+pub fn seat_action(seat: Seat, key: StepKey, s: &StepRecord) -> SeatAction {
     let joint = JointAction::from_index(s.action).unwrap_or(JointAction::WAIT);
-    AgentAction {
-        stamp,
-        agent: seat.name().to_string(),
-        run: run as u32,
-        trial: trial as u32,
-        step: s.t as u32 + 1,
-        r#move: joint.own.index() as u8 + 1,
-        predicted_other_move: joint.other.index() as u8 + 1,
-    }
+    SeatAction { seat, key, r#move: joint.own, predicted_other: Some(joint.other) }
 }
 
 /// An agent's diagnostics for its step record; `ids` maps plan indices to plan numbers.
 pub fn diagnostics(
     seat: Seat,
-    (run, trial): (usize, usize),
+    key: StepKey,
     (goal, prior): (Goal, &[f64]),
     s: &StepRecord,
     ids: &[u16],
@@ -69,9 +53,9 @@ pub fn diagnostics(
     AgentDiagnostics {
         stamp,
         agent: seat.name().to_string(),
-        run: run as u32,
-        trial: trial as u32,
-        step: s.t as u32 + 1,
+        run: key.trial.run,
+        trial: key.trial.trial,
+        step: key.step,
         goal: goal.name().to_string(),
         trial_prior,
         context_belief: belief,
@@ -87,37 +71,31 @@ pub fn diagnostics(
 }
 
 /// The world state at step `t` (0-based) of an offline trial.
-pub fn world_state(run: usize, rec: &TrialRecord, t: usize, stamp: Time) -> WorldState {
+pub fn step_state(run: usize, rec: &TrialRecord, t: usize) -> StepState {
     let steps = &rec.play.steps;
-    WorldState {
-        stamp,
-        run: run as u32,
-        trial: rec.trial as u32,
-        step: t as u32 + 1,
-        cells: steps.iter().map(|s| s[t].state[factor::OWN] as u16 + 1).collect(),
-        observed_cells: steps.iter().map(|s| s[t].observations[0] as u16 + 1).collect(),
+    StepState {
+        key: step_key(run, rec, t),
+        cells: steps.iter().map(|s| Cell::from_index(s[t].state[factor::OWN])).collect(),
+        observed: steps.iter().map(|s| Cell::from_index(s[t].observations[modality::OWN])).collect(),
         last_moves: steps
             .iter()
-            .map(|s| {
-                if t == 0 {
-                    0
-                } else {
-                    JointAction::from_index(s[t - 1].action).map_or(0, |j| j.own.index() as u8 + 1)
-                }
-            })
+            .map(|s| if t == 0 { None } else { JointAction::from_index(s[t - 1].action).map(|j| j.own) })
             .collect(),
     }
 }
 
-/// The outcome message of an offline trial.
-pub fn outcome(run: usize, rec: &TrialRecord, stamp: Time) -> TrialOutcome {
-    TrialOutcome {
-        stamp,
-        run: run as u32,
-        trial: rec.trial as u32,
-        outcome: rec.play.outcome.name().to_string(),
-        steps: rec.play.t_end as u32,
-        final_cells: rec.play.final_positions.iter().map(|c| c.number() as u16).collect(),
-        reason: String::new(),
+/// Run, trial and step `t` (0-based) of an offline trial.
+pub fn step_key(run: usize, rec: &TrialRecord, t: usize) -> StepKey {
+    StepKey { trial: TrialKey::new(run as u32, rec.trial as u32), step: t as u32 + 1 }
+}
+
+/// How an offline trial ended.
+pub fn trial_end(run: usize, rec: &TrialRecord) -> TrialEnd {
+    TrialEnd {
+        key: TrialKey::new(run as u32, rec.trial as u32),
+        result: rec.play.outcome,
+        steps: rec.play.t_end,
+        final_cells: rec.play.final_positions.clone(),
+        reason: None,
     }
 }

@@ -171,6 +171,15 @@ impl Grid {
         (1..=self.n_cells()).contains(&number).then(|| Cell::from_index(number - 1))
     }
 
+    /// The rows as written in configs and `MazeLayout`: `.` open, `#` wall.
+    pub fn rows(&self) -> Vec<String> {
+        (0..self.n_rows)
+            .map(|r| {
+                (0..self.n_cols).map(|c| if self.lookup[r * self.n_cols + c].is_some() { '.' } else { '#' }).collect()
+            })
+            .collect()
+    }
+
     /// Every cell in numbering order.
     pub fn cells(&self) -> impl Iterator<Item = Cell> {
         (0..self.n_cells()).map(Cell::from_index)

@@ -9,8 +9,8 @@
 
 use super::salience::Pair;
 use crate::engine::likelihood::risk_of;
+use crate::engine::numeric::{dot, ln_eps, sum, LN_EPS, P0};
 use crate::engine::Likelihood;
-use crate::numeric::{dot, ln_eps, sum, LN_EPS, P0};
 
 const OWN: usize = 0;
 const CTX: usize = 1;

@@ -9,5 +9,5 @@ pub mod salience;
 
 pub use grid::{Cell, Grid, Move};
 pub use model::{build_agent_model, AgentBuild, AgentModel, CueKind, Maze, ModelVariant};
-pub use policies::{paper_plans, DyadPlan, PlanClass, Seat};
-pub use roles::{Context, Goal, JointAction, Role};
+pub use policies::{paper_plans, DyadPlan, PlanClass};
+pub use roles::{Context, Goal, JointAction, Role, Seat};

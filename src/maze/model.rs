@@ -2,14 +2,14 @@
 
 use super::grid::{Cell, Grid};
 use super::likelihoods::{JointGoalCue, OtherPosition, Outcome, OwnPosition, TaskOutcome, WrongMass};
-use super::policies::{policy_table, DyadPlan, Seat};
-use super::roles::{Context, Goal, Role, N_CONTEXTS, N_JOINT};
+use super::policies::{policy_table, DyadPlan};
+use super::roles::{Context, Goal, Role, Seat, N_CONTEXTS, N_JOINT};
 use super::salience::{self, CueOwnSalience, SalienceTables};
+use crate::engine::numeric::{ln_eps, normalise_with_p0, softmax};
 use crate::engine::{
     EngineOptions, GenerativeModel, Likelihood, ModelParts, MoveTransition, PrecisionParams, Transition,
 };
 use crate::error::ModelError;
-use crate::numeric::{ln_eps, normalise_with_p0, softmax};
 use serde::{Deserialize, Serialize};
 
 /// Hidden-factor indices of a maze agent, in the code's order.

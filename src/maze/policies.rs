@@ -2,45 +2,9 @@
 //! and the authors' strategy classes.
 
 use super::grid::{Cell, Grid, Move};
-use super::roles::JointAction;
+use super::roles::{JointAction, Seat};
 use crate::engine::PolicyTable;
 use crate::error::ModelError;
-
-/// Which agent of the dyad.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Seat {
-    /// Agent 1, the white agent (the leader in Sim 2).
-    White,
-    /// Agent 2, the grey agent.
-    Grey,
-}
-
-impl Seat {
-    /// Both seats in agent order.
-    pub const BOTH: [Seat; 2] = [Seat::White, Seat::Grey];
-    /// 0-based agent index.
-    pub const fn index(self) -> usize {
-        match self {
-            Seat::White => 0,
-            Seat::Grey => 1,
-        }
-    }
-    /// The partner.
-    pub const fn other(self) -> Seat {
-        match self {
-            Seat::White => Seat::Grey,
-            Seat::Grey => Seat::White,
-        }
-    }
-    /// Lower-case name.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Seat::White => "white",
-            Seat::Grey => "grey",
-        }
-    }
-}
 
 /// One joint plan of the dyad: both agents' move sequences (identity based, not own/other).
 #[derive(Debug, Clone, PartialEq, Eq)]

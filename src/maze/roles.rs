@@ -1,8 +1,54 @@
-//! Goals, roles, joint-goal contexts and joint actions of the dyad (MODEL.md §1.3, §2).
+//! Seats, goals, roles, joint-goal contexts and joint actions of the dyad (MODEL.md §1.3, §2).
 
 use super::grid::{Move, N_MOVES};
 use serde::{Deserialize, Serialize};
 use std::fmt;
+
+/// Which agent of the dyad.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Seat {
+    /// Agent 1, the white agent (the leader in Sim 2).
+    White,
+    /// Agent 2, the grey agent.
+    Grey,
+}
+
+impl Seat {
+    /// Both seats in agent order.
+    pub const BOTH: [Seat; 2] = [Seat::White, Seat::Grey];
+    /// 0-based agent index.
+    pub const fn index(self) -> usize {
+        match self {
+            Seat::White => 0,
+            Seat::Grey => 1,
+        }
+    }
+    /// The partner.
+    pub const fn other(self) -> Seat {
+        match self {
+            Seat::White => Seat::Grey,
+            Seat::Grey => Seat::White,
+        }
+    }
+    /// Lower-case name, as in topics, messages and outputs.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Seat::White => "white",
+            Seat::Grey => "grey",
+        }
+    }
+    /// The seat of a name (`white`, `grey`); `None` for anything else.
+    pub fn from_name(name: &str) -> Option<Seat> {
+        Seat::BOTH.into_iter().find(|s| s.name() == name)
+    }
+}
+
+impl fmt::Display for Seat {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
 
 /// A button. The code calls blue "square" and red "circle".
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

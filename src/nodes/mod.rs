@@ -10,33 +10,10 @@ pub mod world;
 
 use crate::error::NodeError;
 use crate::interface::std_types::TypeName;
+use crate::interface::topics::{TopicQos, Typed};
 use crate::ros_args::RosArgs;
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile};
-
-/// Topics (before remapping and relative to the node namespace).
-pub mod topics {
-    /// Latched maze layout.
-    pub const LAYOUT: &str = "maze/layout";
-    /// World state per step.
-    pub const STATE: &str = "world/state";
-    /// Trial outcomes.
-    pub const OUTCOME: &str = "world/outcome";
-    /// Every agent's actions.
-    pub const ACTION: &str = "agents/action";
-    /// Agent diagnostics (one topic per seat: `agents/<seat>/diagnostics`).
-    pub fn diagnostics(seat: &str) -> String {
-        format!("agents/{seat}/diagnostics")
-    }
-    /// Agent pose for standard viewers (`agents/<seat>/pose`, `geometry_msgs/PoseStamped`).
-    pub fn pose(seat: &str) -> String {
-        format!("agents/{seat}/pose")
-    }
-    /// Maze markers for standard viewers (latched `visualization_msgs/MarkerArray`).
-    pub const MARKERS: &str = "maze/markers";
-    /// The run's parameters as JSON (latched `std_msgs/String`).
-    pub const PARAMETERS: &str = "world/parameters";
-}
 
 /// rclpy's default QoS: reliable, volatile, keep-last 10.
 pub fn default_qos() -> QosProfile {
@@ -85,7 +62,7 @@ pub fn make_node(args: &RosArgs, default_name: &str) -> Result<(Context, Node), 
 }
 
 /// The DDS topic for message type `T` at `topic` (remapped, relative to the namespace).
-pub fn topic<T: TypeName>(
+pub fn dds_topic<T: TypeName>(
     node: &Node,
     args: &RosArgs,
     topic: &str,
@@ -113,43 +90,59 @@ pub async fn linger_for_delivery() {
     smol::Timer::after(DELIVERY_GRACE).await;
 }
 
-/// How a topic is offered and read.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TopicQos {
-    /// rclpy's default (volatile); our readers keep a deep history ([`reader_qos`]).
-    Default,
-    /// Transient-local: late joiners get the last samples ([`latched_qos`]).
-    Latched,
+/// The QoS a topic is offered with.
+pub fn offered_qos(qos: TopicQos) -> QosProfile {
+    match qos {
+        TopicQos::Default => default_qos(),
+        TopicQos::Latched => latched_qos(),
+    }
 }
 
-/// A publisher of `T` on `name` (remapped, relative to the namespace).
+/// A publisher on `topic` (remapped, relative to the namespace).
 pub fn publisher<T: TypeName + serde::Serialize>(
     node: &mut Node,
     args: &RosArgs,
-    name: &str,
-    qos: TopicQos,
+    topic: Typed<T>,
 ) -> Result<ros2_client::Publisher<T>, NodeError> {
-    let offered = match qos {
-        TopicQos::Default => default_qos(),
-        TopicQos::Latched => latched_qos(),
-    };
-    let t = topic::<T>(node, args, name, &offered)?;
-    node.create_publisher::<T>(&t, None).map_err(|e| NodeError::Io(format!("publisher on {name}: {e}")))
+    let t = dds_topic::<T>(node, args, &topic.topic().name(), &offered_qos(topic.topic().qos()))?;
+    node.create_publisher::<T>(&t, None)
+        .map_err(|e| NodeError::Io(format!("publisher on {}: {e}", topic.topic().name())))
 }
 
-/// A subscription to `T` on `name` (remapped, relative to the namespace).
+/// A subscription to `topic` (remapped, relative to the namespace). Our readers of volatile
+/// topics keep a deep history ([`reader_qos`]).
 pub fn subscription<T: TypeName + serde::de::DeserializeOwned + 'static>(
     node: &mut Node,
     args: &RosArgs,
-    name: &str,
-    qos: TopicQos,
+    topic: Typed<T>,
 ) -> Result<ros2_client::Subscription<T>, NodeError> {
-    let (offered, reader) = match qos {
-        TopicQos::Default => (default_qos(), reader_qos()),
-        TopicQos::Latched => (latched_qos(), latched_qos()),
+    let qos = topic.topic().qos();
+    let reader = match qos {
+        TopicQos::Default => reader_qos(),
+        TopicQos::Latched => latched_qos(),
     };
-    let t = topic::<T>(node, args, name, &offered)?;
-    node.create_subscription::<T>(&t, Some(reader)).map_err(|e| NodeError::Io(format!("subscription to {name}: {e}")))
+    let t = dds_topic::<T>(node, args, &topic.topic().name(), &offered_qos(qos))?;
+    node.create_subscription::<T>(&t, Some(reader))
+        .map_err(|e| NodeError::Io(format!("subscription to {}: {e}", topic.topic().name())))
+}
+
+/// Logs the first rejections, then every 1000th, so that a flood cannot flood the log.
+pub fn log_rejection(count: usize, what: &dyn std::fmt::Display) {
+    if count <= 10 || count.is_multiple_of(1000) {
+        log::warn!("{what} ({count} rejected so far)");
+    }
+}
+
+/// Waits until `ready` holds, polling every 10 ms; false once `timeout` has passed.
+pub async fn wait_until(timeout: std::time::Duration, mut ready: impl FnMut() -> bool) -> bool {
+    let deadline = std::time::Instant::now() + timeout;
+    while !ready() {
+        if std::time::Instant::now() > deadline {
+            return false;
+        }
+        smol::Timer::after(std::time::Duration::from_millis(10)).await;
+    }
+    true
 }
 
 /// Nanoseconds since the Unix epoch, for stamps.

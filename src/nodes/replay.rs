@@ -6,19 +6,22 @@
 //!   node answers each `WorldState` with the recorded action of the same run, trial and step
 //!   (a wait where none was recorded), so a recorded partner plays against new agents.
 
-use super::{default_qos, latched_qos, make_node, now_stamp, publisher, subscription, topic, topics, TopicQos};
+use super::{dds_topic, default_qos, latched_qos, make_node, now_stamp, publisher, subscription, wait_until};
 use crate::bag::read::{read_messages, RawMessage};
 use crate::bag::seat_script::SeatScript;
 use crate::config::{self, RawParams};
 use crate::dyad::Experiment;
 use crate::error::NodeError;
-use crate::interface::msgs::Expectation;
-use crate::interface::std_types::{MarkerArray, PoseStamped, StdString, TypeName};
-use crate::interface::{decode, AgentAction, AgentDiagnostics, MazeLayout, TrialOutcome, WorldState};
+use crate::interface::boundary::{self, Session};
+use crate::interface::std_types::TypeName;
+use crate::interface::topics::{self, Topic};
+use crate::interface::{decode, TrialOutcome, WorldState};
 use crate::maze::Seat;
+use crate::protocol::{SeatInput, SeatProtocol, SeatTurn, StepState, TrialEnd};
 use crate::ros_args::RosArgs;
+use crate::with_message_type;
 use ros2_client::qos::History;
-use ros2_client::Node;
+use ros2_client::{Node, Subscription};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 use std::collections::BTreeSet;
@@ -107,31 +110,28 @@ pub fn run(opts: &ReplayOptions, args: &RosArgs) -> Result<ReplayReport, NodeErr
     }
     match opts.seat {
         Some(seat) => {
-            let script = SeatScript::from_messages(&bag.messages, seat);
+            let script = SeatScript::from_messages(&bag.messages, seat, &Session::of(&bag.experiment));
             if script.is_empty() {
                 return Err(NodeError::Setup(format!(
-                    "--seat {}: {} holds no actions of that seat",
-                    seat.name(),
+                    "--seat {seat}: {} holds no actions of that seat",
                     opts.bag.display()
                 )));
             }
             if script.rejected > 0 {
                 log::warn!(
-                    "{} recorded actions of {} were malformed or conflicting and are ignored",
-                    script.rejected,
-                    seat.name()
+                    "{} recorded actions of {seat} were malformed or conflicting and are ignored",
+                    script.rejected
                 );
             }
             if script.corrected > 0 {
                 log::warn!(
-                    "{} steps of {} take the move the recorded world applied, not the first action on the wire",
-                    script.corrected,
-                    seat.name()
+                    "{} steps of {seat} take the move the recorded world applied, not the first action on the wire",
+                    script.corrected
                 );
             }
-            play_seat(&script, (&bag.raw, &bag.experiment), opts, args)
+            play_seat(&script, &bag.experiment, opts, args)
         }
-        None => republish(&select(&bag.messages, &opts.topics, &opts.bag)?, opts, args),
+        None => republish(&select(&bag.messages, &opts.topics, &opts.bag)?, &bag.experiment, opts, args),
     }
 }
 
@@ -154,44 +154,52 @@ impl<T: Serialize + DeserializeOwned + std::fmt::Debug> Republish for Typed<T> {
     }
 }
 
-const LATCHED: [&str; 3] = [topics::LAYOUT, topics::MARKERS, topics::PARAMETERS];
-
+/// A publisher of `topic`'s type on the recorded name, with the topic's durability and a deep
+/// writer history, so a fast replay cannot drop a sample before it is acknowledged.
 fn typed<T: TypeName + Serialize + DeserializeOwned + std::fmt::Debug + 'static>(
     node: &mut Node,
     args: &RosArgs,
     name: &str,
+    topic: Topic,
 ) -> Result<Box<dyn Republish>, NodeError> {
-    let base = if LATCHED.iter().any(|l| name.ends_with(l)) { latched_qos() } else { default_qos() };
-    // A deep writer history, so a fast replay cannot drop a sample before it is acknowledged.
+    let base = if topic.latched() { latched_qos() } else { default_qos() };
     let qos = base.history(History::KeepLast { depth: 4096 });
-    let t = topic::<T>(node, args, name, &qos)?;
+    let t = dds_topic::<T>(node, args, name, &qos)?;
     Ok(Box::new(Typed(node.create_publisher::<T>(&t, Some(qos)).map_err(|e| NodeError::Io(e.to_string()))?)))
+}
+
+/// The registry's topic for a recorded channel: by its name, or else by its type (a renamed
+/// topic); `None` for a type this package does not know.
+fn registry_topic(name: &str, type_name: &str, seats: &[Seat]) -> Option<Topic> {
+    Topic::from_recorded(name, seats)
+        .filter(|t| t.ros_type() == type_name)
+        .or_else(|| Topic::all(seats).into_iter().find(|t| t.ros_type() == type_name))
 }
 
 fn publisher_for(
     node: &mut Node,
     args: &RosArgs,
-    name: &str,
-    type_name: &str,
+    m: &RawMessage,
+    seats: &[Seat],
 ) -> Result<Option<Box<dyn Republish>>, NodeError> {
-    macro_rules! by_type {
-        ($($t:ty),*) => {
-            $(if type_name == <$t as TypeName>::ros_type() {
-                return typed::<$t>(node, args, name).map(Some);
-            })*
-        };
-    }
-    by_type!(MazeLayout, WorldState, AgentAction, AgentDiagnostics, TrialOutcome, PoseStamped, MarkerArray, StdString);
-    Ok(None)
+    let Some(topic) = registry_topic(m.topic(), &m.channel.type_name, seats) else {
+        return Ok(None);
+    };
+    with_message_type!(topic, T => typed::<T>(node, args, m.topic(), topic).map(Some))
 }
 
-fn republish(messages: &[&RawMessage], opts: &ReplayOptions, args: &RosArgs) -> Result<ReplayReport, NodeError> {
+fn republish(
+    messages: &[&RawMessage],
+    exp: &Experiment,
+    opts: &ReplayOptions,
+    args: &RosArgs,
+) -> Result<ReplayReport, NodeError> {
     let (_context, mut node) = make_node(args, "bag_replay")?;
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
     let mut publishers: std::collections::BTreeMap<String, Option<Box<dyn Republish>>> = Default::default();
     for m in messages {
         if !publishers.contains_key(m.topic()) {
-            let p = publisher_for(&mut node, args, m.topic(), &m.channel.type_name)?;
+            let p = publisher_for(&mut node, args, m, exp.seats())?;
             if p.is_none() {
                 log::warn!("{}: type {:?} is not one this package knows; not replayed", m.topic(), m.channel.type_name);
             }
@@ -200,177 +208,206 @@ fn republish(messages: &[&RawMessage], opts: &ReplayOptions, args: &RosArgs) -> 
     }
     let executor = smol::Executor::new();
     executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
-    let mut report = ReplayReport::default();
     smol::block_on(executor.run(async {
-        let deadline = Instant::now() + opts.discovery_timeout;
-        while publishers.values().flatten().any(|p| p.readers(&node) < opts.readers) {
-            if Instant::now() > deadline {
-                return Err(NodeError::Timeout(format!(
-                    "fewer than {} readers on some topic after {:?}",
-                    opts.readers, opts.discovery_timeout
-                )));
-            }
-            smol::Timer::after(Duration::from_millis(10)).await;
+        let ready = wait_until(opts.discovery_timeout, || {
+            publishers.values().flatten().all(|p| p.readers(&node) >= opts.readers)
+        })
+        .await;
+        if !ready {
+            return Err(NodeError::Timeout(format!(
+                "fewer than {} readers on some topic after {:?}",
+                opts.readers, opts.discovery_timeout
+            )));
         }
-        let t0 = messages.first().map_or(0, |m| m.log_time);
-        let start = Instant::now();
         log::info!("replaying {} messages on {} topics from {}", messages.len(), publishers.len(), opts.bag.display());
-        for m in messages {
-            if let Speed::Factor(f) = opts.speed {
-                let offset = Duration::from_nanos(m.log_time.saturating_sub(t0)).div_f64(f);
-                smol::Timer::at(start + offset).await;
-            }
-            match publishers.get(m.topic()).and_then(Option::as_ref) {
-                Some(p) => match p.send(&m.data) {
-                    Ok(()) => report.published += 1,
-                    Err(e) => {
-                        report.skipped += 1;
-                        if report.skipped <= 10 {
-                            log::warn!("{}: recorded message not replayed: {e}", m.topic());
-                        }
-                    }
-                },
-                None => report.skipped += 1,
-            }
-        }
+        let report = send_all(messages, &publishers, opts.speed).await;
         super::linger_for_delivery().await;
-        Ok(())
-    }))?;
-    Ok(report)
+        Ok(report)
+    }))
+}
+
+/// Publishes every message at its recorded offset (scaled by `speed`).
+async fn send_all(
+    messages: &[&RawMessage],
+    publishers: &std::collections::BTreeMap<String, Option<Box<dyn Republish>>>,
+    speed: Speed,
+) -> ReplayReport {
+    let mut report = ReplayReport::default();
+    let t0 = messages.first().map_or(0, |m| m.log_time);
+    let start = Instant::now();
+    for m in messages {
+        if let Speed::Factor(f) = speed {
+            let offset = Duration::from_nanos(m.log_time.saturating_sub(t0)).div_f64(f);
+            smol::Timer::at(start + offset).await;
+        }
+        match publishers.get(m.topic()).and_then(Option::as_ref) {
+            Some(p) => match p.send(&m.data) {
+                Ok(()) => report.published += 1,
+                Err(e) => {
+                    report.skipped += 1;
+                    if report.skipped <= 10 {
+                        log::warn!("{}: recorded message not replayed: {e}", m.topic());
+                    }
+                }
+            },
+            None => report.skipped += 1,
+        }
+    }
+    report
 }
 
 /// The live world's experiment, from its latched `world/parameters`.
-fn live_experiment(text: &str) -> Result<(RawParams, usize), String> {
+fn live_experiment(text: &str) -> Result<Experiment, String> {
     let v: serde_json::Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
     let raw: RawParams = serde_json::from_value(v["config"].clone()).map_err(|e| format!("config: {e}"))?;
-    let exp = config::validate(std::path::Path::new("world/parameters"), &raw).map_err(|e| e.to_string())?;
-    let runs = v["runs"].as_u64().unwrap_or(raw.runs as u64) as usize;
-    Ok((raw, runs * exp.trials))
+    config::validate_file(std::path::Path::new("world/parameters"), &raw).map_err(|e| e.to_string())
+}
+
+/// The experiment the live session plays: the world's (from its latched parameters), which
+/// must have the recorded maze; the recording's if the world publishes none in time.
+async fn live_session(
+    params: &Subscription<crate::interface::std_types::StdString>,
+    recorded: &Experiment,
+    opts: &ReplayOptions,
+) -> Result<Experiment, NodeError> {
+    let deadline = Instant::now() + opts.discovery_timeout;
+    let live = loop {
+        if let Ok(Some((p, _))) = params.take() {
+            break Some(p.data);
+        }
+        if Instant::now() > deadline {
+            break None;
+        }
+        smol::Timer::after(Duration::from_millis(10)).await;
+    };
+    match live.as_deref().map(live_experiment) {
+        Some(Ok(exp)) if exp.maze != recorded.maze || exp.horizon() != recorded.horizon() => {
+            Err(NodeError::Setup(format!(
+                "the live world's maze differs from the one in {}: recorded moves would mean nothing there",
+                opts.bag.display()
+            )))
+        }
+        Some(Ok(exp)) => Ok(exp),
+        Some(Err(e)) => Err(NodeError::Setup(format!("world/parameters: {e}"))),
+        None => {
+            log::warn!(
+                "no world/parameters within {:?}; playing the bag's {} trials",
+                opts.discovery_timeout,
+                recorded.runs * recorded.trials
+            );
+            Ok(recorded.clone())
+        }
+    }
 }
 
 fn play_seat(
     script: &SeatScript,
-    (recorded, recorded_exp): (&RawParams, &Experiment),
+    recorded: &Experiment,
     opts: &ReplayOptions,
     args: &RosArgs,
 ) -> Result<ReplayReport, NodeError> {
     let seat = script.seat();
-    let (_context, mut node) = make_node(args, &format!("{}_replay", seat.name()))?;
+    let (_context, mut node) = make_node(args, &format!("{seat}_replay"))?;
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
-    let state_sub = subscription::<WorldState>(&mut node, args, topics::STATE, TopicQos::Default)?;
-    let outcome_sub = subscription::<TrialOutcome>(&mut node, args, topics::OUTCOME, TopicQos::Default)?;
-    let params_sub = subscription::<StdString>(&mut node, args, topics::PARAMETERS, TopicQos::Latched)?;
-    let action_pub = publisher::<AgentAction>(&mut node, args, topics::ACTION, TopicQos::Default)?;
+    let states = subscription(&mut node, args, topics::STATE)?;
+    let outcomes = subscription(&mut node, args, topics::OUTCOME)?;
+    let params = subscription(&mut node, args, topics::PARAMETERS)?;
+    let actions = publisher(&mut node, args, topics::ACTION)?;
     let executor = smol::Executor::new();
     executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
-    let mut report = ReplayReport::default();
     smol::block_on(executor.run(async {
-        let deadline = Instant::now() + opts.discovery_timeout;
-        while action_pub.get_subscription_count(&node) < 1 || state_sub.get_publisher_count(&node) < 1 {
-            if Instant::now() > deadline {
-                return Err(NodeError::Timeout(format!("no world node matched within {:?}", opts.discovery_timeout)));
-            }
-            smol::Timer::after(Duration::from_millis(10)).await;
+        let matched = wait_until(opts.discovery_timeout, || {
+            actions.get_subscription_count(&node) >= 1 && states.get_publisher_count(&node) >= 1
+        })
+        .await;
+        if !matched {
+            return Err(NodeError::Timeout(format!("no world node matched within {:?}", opts.discovery_timeout)));
         }
-        // The live session's size and maze: from the world's latched parameters.
-        let live = loop {
-            if let Ok(Some((p, _))) = params_sub.take() {
-                break Some(p.data);
-            }
-            if Instant::now() > deadline {
-                break None;
-            }
-            smol::Timer::after(Duration::from_millis(10)).await;
-        };
-        let recorded_trials = recorded.runs * recorded_exp.trials;
-        let expected = match live.as_deref().map(live_experiment) {
-            Some(Ok((raw, n))) => {
-                if raw.maze != recorded.maze {
-                    return Err(NodeError::Setup(format!(
-                        "the live world's maze differs from the one in {}: recorded moves would mean nothing there",
-                        opts.bag.display()
+        let live = live_session(&params, recorded, opts).await?;
+        log::info!("playing {} recorded actions of {seat} for {} trials", script.len(), live.runs * live.trials);
+        let session = Session::of(&live);
+        let mut protocol = SeatProtocol::new(live.runs as u32, live.trials as u32);
+        let mut report = ReplayReport::default();
+        let mut ended = BTreeSet::new();
+        let mut rejected = 0usize;
+        while !protocol.is_done() {
+            let input = match next_input(&states, &outcomes, &session).await {
+                Next::Input(input) => input,
+                Next::Idle if states.get_publisher_count(&node) == 0 => {
+                    let total = live.runs * live.trials;
+                    return Err(NodeError::Timeout(format!(
+                        "the world went away after {} of {total} trials",
+                        ended.len()
                     )));
                 }
-                n
-            }
-            Some(Err(e)) => return Err(NodeError::Setup(format!("world/parameters: {e}"))),
-            None => {
-                log::warn!(
-                    "no world/parameters within {:?}; playing the bag's {recorded_trials} trials",
-                    opts.discovery_timeout
-                );
-                recorded_trials
-            }
-        };
-        log::info!("playing {} recorded actions of {} for {expected} trials", script.len(), seat.name());
-        let names: Vec<String> = Seat::BOTH.iter().map(|s| s.name().to_string()).collect();
-        let n_cells = recorded_exp.maze.grid.n_cells();
-        let mut answered: BTreeSet<(u32, u32, u32)> = BTreeSet::new();
-        let mut outcomes: BTreeSet<(u32, u32)> = BTreeSet::new();
-        let mut rejected = 0usize;
-        while outcomes.len() < expected {
-            enum Got {
-                State(WorldState),
-                Outcome(TrialOutcome),
-                Idle,
-            }
-            let got = smol::future::or(
-                smol::future::or(async { state_sub.async_take().await.map(|(m, _)| Got::State(m)) }, async {
-                    outcome_sub.async_take().await.map(|(m, _)| Got::Outcome(m))
-                }),
-                async {
-                    smol::Timer::after(Duration::from_secs(1)).await;
-                    Ok(Got::Idle)
-                },
-            )
-            .await;
-            match got {
-                Ok(Got::State(s)) => {
-                    let expect = Expectation { agents: &names, n_cells, run: s.run, trial: s.trial, step: s.step };
-                    if let Err(e) = s.validate(&expect) {
-                        rejected += 1;
-                        if rejected <= 10 {
-                            log::warn!("rejected world state: {e}");
-                        }
-                        continue;
-                    }
-                    if !answered.insert((s.run, s.trial, s.step)) {
-                        continue; // a repeated state: answered already
-                    }
-                    let answer = script.answer(&s, now_stamp());
-                    action_pub.publish(answer.action).map_err(|e| io(&format!("{e:?}")))?;
-                    if answer.recorded {
-                        report.answered.0 += 1;
-                    } else {
-                        report.answered.1 += 1;
-                    }
-                }
-                Ok(Got::Outcome(o)) => {
-                    if outcomes.insert((o.run, o.trial)) {
-                        log::info!("run {} trial {}: {} after {} steps", o.run, o.trial, o.outcome, o.steps);
-                    }
-                }
-                Ok(Got::Idle) => {
-                    if state_sub.get_publisher_count(&node) == 0 {
-                        return Err(NodeError::Timeout(format!(
-                            "the world went away after {} of {expected} trials",
-                            outcomes.len()
-                        )));
-                    }
-                }
-                Err(e) => {
+                Next::Idle => continue,
+                Next::Rejected(why) => {
                     rejected += 1;
-                    if rejected <= 10 {
-                        log::warn!("unreadable message: {e:?}");
-                    }
+                    super::log_rejection(rejected, &why);
+                    continue;
+                }
+            };
+            if let SeatInput::End(e) = &input {
+                if ended.insert(e.key) {
+                    log::info!("{}: {} after {} steps", e.key, e.result.name(), e.steps);
+                }
+            }
+            for turn in protocol.push(input) {
+                if let SeatTurn::Answer(state) = turn {
+                    let (action, recorded) = script.answer(&state);
+                    actions.publish(boundary::action(&action, now_stamp())).map_err(|e| io(&format!("{e:?}")))?;
+                    let counter = if recorded { &mut report.answered.0 } else { &mut report.answered.1 };
+                    *counter += 1;
                 }
             }
         }
-        report.outcomes = outcomes.len();
+        report.outcomes = ended.len();
         super::linger_for_delivery().await;
-        Ok(())
-    }))?;
-    Ok(report)
+        Ok(report)
+    }))
+}
+
+/// What the next message was.
+enum Next {
+    Input(SeatInput),
+    /// Nothing for a second.
+    Idle,
+    Rejected(String),
+}
+
+/// The next checked state or outcome.
+async fn next_input(
+    states: &Subscription<WorldState>,
+    outcomes: &Subscription<TrialOutcome>,
+    session: &Session<'_>,
+) -> Next {
+    enum Got {
+        State(WorldState),
+        Outcome(TrialOutcome),
+        Idle,
+    }
+    let got = smol::future::or(
+        smol::future::or(async { states.async_take().await.map(|(m, _)| Got::State(m)) }, async {
+            outcomes.async_take().await.map(|(m, _)| Got::Outcome(m))
+        }),
+        async {
+            smol::Timer::after(Duration::from_secs(1)).await;
+            Ok(Got::Idle)
+        },
+    )
+    .await;
+    match got {
+        Ok(Got::State(m)) => match StepState::try_from((&m, session)) {
+            Ok(s) => Next::Input(SeatInput::State(s)),
+            Err(e) => Next::Rejected(format!("world state: {e}")),
+        },
+        Ok(Got::Outcome(m)) => match TrialEnd::try_from((&m, session)) {
+            Ok(e) => Next::Input(SeatInput::End(e)),
+            Err(e) => Next::Rejected(format!("outcome: {e}")),
+        },
+        Ok(Got::Idle) => Next::Idle,
+        Err(e) => Next::Rejected(format!("unreadable message: {e:?}")),
+    }
 }
 
 #[cfg(test)]

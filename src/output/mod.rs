@@ -1,6 +1,6 @@
 //! Output files of the CLI: `trials.csv`, `steps.jsonl`, `manifest.json`, `summary.csv`.
 
-pub mod manifest;
+pub mod provenance;
 pub mod steps_jsonl;
 pub mod summary_csv;
 pub mod trials_csv;

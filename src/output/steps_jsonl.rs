@@ -40,11 +40,12 @@ fn move_name(m: Move) -> &'static str {
 }
 
 /// The lines of one run's trials (each ends with a newline).
-pub fn lines(run: usize, records: &[TrialRecord], tables: [&PolicyTable; 2]) -> Result<String, serde_json::Error> {
+/// `tables[i]` is the policy table of seat `i`.
+pub fn lines(run: usize, records: &[TrialRecord], tables: &[PolicyTable]) -> Result<String, serde_json::Error> {
     let mut out = String::new();
     for rec in records {
-        for seat in Seat::BOTH {
-            for s in &rec.play.steps[seat.index()] {
+        for ((seat, steps), table) in Seat::BOTH.iter().zip(&rec.play.steps).zip(tables) {
+            for s in steps {
                 let d = &s.decision;
                 let joint = JointAction::from_index(s.action).unwrap_or(JointAction::WAIT);
                 let line = StepLine {
@@ -57,7 +58,7 @@ pub fn lines(run: usize, records: &[TrialRecord], tables: [&PolicyTable; 2]) -> 
                     belief_own: &d.posterior[0],
                     belief_context: &d.posterior[1],
                     belief_other: &d.posterior[2],
-                    allowed: d.allowed.iter().map(|&k| tables[seat.index()].id(k)).collect(),
+                    allowed: d.allowed.iter().map(|&k| table.id(k)).collect(),
                     g: d.values.iter().map(|v| v.g).collect(),
                     risk: d.values.iter().map(|v| v.risk).collect(),
                     ambiguity: d.values.iter().map(|v| v.ambiguity).collect(),

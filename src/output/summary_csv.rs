@@ -1,6 +1,6 @@
 //! `summary.csv` and the readable table of `summarize`.
 
-use crate::summary::{block_mean, RunSummary, TrialSummary};
+use crate::analysis::summary::{block_mean, RunSummary, TrialSummary};
 use std::fmt::Write as _;
 
 /// CSV text of the per-trial series.

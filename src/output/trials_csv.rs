@@ -1,7 +1,7 @@
 //! `trials.csv`: one row per run and trial.
 
-use crate::metrics::{AgentMetrics, TrialMetrics};
-use crate::summary::TrialRow;
+use crate::analysis::metrics::{AgentMetrics, TrialMetrics};
+use crate::analysis::summary::TrialRow;
 use std::fmt::Write as _;
 
 /// Column names, in order.

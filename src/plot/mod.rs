@@ -3,9 +3,9 @@
 
 mod figures;
 
+use crate::analysis::summary::{run_summaries, summarize, RunSummary, TrialRow, TrialSummary};
 use crate::error::PlotError;
 use crate::output::trials_csv;
-use crate::summary::{run_summaries, summarize, RunSummary, TrialRow, TrialSummary};
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 

@@ -2,10 +2,11 @@
 //! (`shared/fixtures/README.md`, "Replay with forced draws").
 
 use super::format::{Trace, TraceAgent, TraceStep, TraceTrial};
-use crate::dyad::{run_trials, AgentSetup, DrawSource, Experiment, TrialRecord};
+use crate::dyad::{AgentSetup, DrawSource, Experiment, TrialRecord};
 use crate::engine::{EfeTerms, PrecisionParams};
 use crate::error::SimError;
 use crate::maze::{paper_plans, policies::policy_table, CueKind, Goal, Maze, ModelVariant, Role, Seat};
+use crate::protocol::run_trials;
 use std::collections::BTreeMap;
 
 /// Tolerances of `replay-trace`: a value passes when within either bound.
@@ -100,7 +101,7 @@ pub fn experiment_from_trace(trace: &Trace) -> Result<Experiment, String> {
             initial_belief: initial,
         });
     }
-    let [white, grey]: [AgentSetup; 2] = setups.try_into().map_err(|_| "trace needs two agents")?;
+    Experiment::check_seats(&setups)?;
     let mut variant = ModelVariant::default();
     if trace.no_clue == 1 {
         variant.a3 = CueKind::Uniform;
@@ -110,9 +111,11 @@ pub fn experiment_from_trace(trace: &Trace) -> Result<Experiment, String> {
     }
     Ok(Experiment {
         name: format!("trace_{}", trace.experiment),
+        seed: 0,
+        runs: 1,
         maze,
         plans: paper_plans(),
-        agents: [white, grey],
+        agents: setups,
         joint_goal: leader_goal,
         variant,
         trials: trace.n_trials.min(trace.trials.len()),
@@ -122,7 +125,8 @@ pub fn experiment_from_trace(trace: &Trace) -> Result<Experiment, String> {
     })
 }
 
-/// Draws answered from the trace.
+/// Draws answered from the trace (each machine of the replay holds a copy).
+#[derive(Clone, Copy)]
 struct ForcedDraws<'a> {
     trace: &'a Trace,
     trial: usize,
@@ -196,8 +200,7 @@ pub fn replay(trace: &Trace) -> ReplayReport {
             }
         }
     }
-    let mut draws = ForcedDraws { trace, trial: 0 };
-    match run_trials(&exp, &mut draws) {
+    match run_trials(&exp, 1, |_| ForcedDraws { trace, trial: 0 }) {
         Ok(records) => {
             for (record, trial) in records.iter().zip(&trace.trials) {
                 compare_trial(&mut report, record, trial);
@@ -214,7 +217,7 @@ fn compare_trial(report: &mut ReplayReport, ours: &TrialRecord, theirs: &TraceTr
     report.discrete("rebuild", &at, &ours.rebuild, &theirs.rebuild);
     report.discrete("t_end", &at, &ours.play.t_end, &theirs.t_end);
     report.discrete("outcome", &at, &ours.play.outcome.name().to_string(), &theirs.outcome);
-    match (ours.reset_draws, theirs.reset_draws) {
+    match (ours.reset_draws(), theirs.reset_draws) {
         (Some(a), Some(b)) => report.floats("reset_draws", &at, &a, &b),
         (a, b) => report.discrete("reset_draws", &at, &a.is_some(), &b.is_some()),
     }
@@ -233,7 +236,7 @@ fn compare_agent(report: &mut ReplayReport, ours: &TrialRecord, i: usize, ta: &T
     report.floats("d2", &at, &oa.prior_belief, &ta.d2);
     for f in 0..3 {
         report.floats("D", &at, &oa.priors[f], &ta.d[f]);
-        let ln: Vec<f64> = oa.priors[f].iter().map(|&v| crate::numeric::ln_eps(v)).collect();
+        let ln: Vec<f64> = oa.priors[f].iter().map(|&v| crate::engine::numeric::ln_eps(v)).collect();
         report.floats("lnD", &at, &ln, &ta.ln_d[f]);
     }
     for (g, c) in ta.ln_c.iter().enumerate() {

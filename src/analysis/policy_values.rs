@@ -1,12 +1,12 @@
 //! Deterministic analyses at trial 1, step 1: policy values of one agent (Fig. S1, S5, M6) and
 //! the leader's signalling sweep over its belief (Fig. 7B, MODEL.md §13.2, M8).
 
+use super::metrics::plan_classes;
 use crate::dyad::Experiment;
+use crate::engine::numeric::{entropy_bits, softmax};
 use crate::engine::{decide, Decision, StepInput, Workspace};
 use crate::error::ModelError;
 use crate::maze::{build_agent_model, Context, Goal, PlanClass, Role, Seat};
-use crate::metrics::plan_classes;
-use crate::numeric::{entropy_bits, softmax};
 
 /// An agent's trial-1, step-1 decision with the context it was computed in.
 #[derive(Debug, Clone)]

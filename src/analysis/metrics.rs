@@ -1,10 +1,10 @@
 //! Per-trial metrics of MODEL.md §12 (M1, M2, M4, M5, M7, M10) computed from trial records.
 
 use crate::dyad::{Experiment, TrialRecord};
+use crate::engine::numeric::{entropy_bits, kl_divergence};
 use crate::maze::model::factor;
 use crate::maze::policies::plan_class;
 use crate::maze::{Cell, PlanClass, Seat};
-use crate::numeric::{entropy_bits, kl_divergence};
 
 /// The M2 strategy class of a trajectory.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,29 +1,35 @@
 //! Rebuilding `trials.csv` from messages (the world node's stream, or a bag): the world's view
-//! of each trial plus both agents' diagnostics, through the same metrics as `simulate`.
+//! of each trial plus the agents' diagnostics, through the same metrics as `simulate`.
 
-use super::AgentDiagnostics;
-use crate::dyad::Experiment;
+use super::metrics::{metrics_from_views, AgentTrialView, FirstStepView};
+use crate::dyad::{Experiment, TrialResult};
+use crate::interface::boundary::SeatDiagnostics;
 use crate::maze::policies::{plan_class, planning_library};
 use crate::maze::{Cell, PlanClass, Seat};
-use crate::metrics::{metrics_from_views, AgentTrialView, FirstStepView};
 use crate::output::trials_csv;
+use crate::protocol::{FailReason, TrialEnd, TrialKey};
 use std::collections::BTreeMap;
 
 /// What the world saw of one trial.
 #[derive(Debug, Clone)]
 pub struct PlayedTrial {
-    /// Run.
-    pub run: u32,
-    /// Trial.
-    pub trial: u32,
-    /// `red`, `blue` or `fail`.
-    pub outcome: &'static str,
+    /// Run and trial.
+    pub key: TrialKey,
+    /// Joint goal reached, or failure.
+    pub result: TrialResult,
     /// Steps executed.
     pub t_end: usize,
     /// Cells visited per seat, start first.
-    pub paths: [Vec<Cell>; 2],
-    /// Why it failed (empty otherwise).
-    pub reason: String,
+    pub paths: Vec<Vec<Cell>>,
+    /// Why it failed besides the goal test.
+    pub reason: Option<FailReason>,
+}
+
+impl PlayedTrial {
+    /// A trial from its end and the paths the world saw.
+    pub fn new(end: &TrialEnd, paths: Vec<Vec<Cell>>) -> Self {
+        Self { key: end.key, result: end.result, t_end: end.steps, paths, reason: end.reason.clone() }
+    }
 }
 
 #[derive(Debug, Clone, Default)]
@@ -36,9 +42,10 @@ struct AgentParts {
 
 /// The agents' diagnostics the world needs for the agent-side columns of `trials.csv`.
 pub struct Diagnostics {
+    seats: Vec<Seat>,
     index_of: BTreeMap<u16, usize>,
     classes: [Vec<PlanClass>; 2],
-    parts: BTreeMap<(u32, u32, usize), AgentParts>,
+    parts: BTreeMap<(TrialKey, Seat), AgentParts>,
 }
 
 impl Diagnostics {
@@ -54,18 +61,19 @@ impl Diagnostics {
                 .collect()
         });
         let index_of = library.iter().enumerate().map(|(i, p)| (p.id, i)).collect();
-        Self { index_of, classes, parts: BTreeMap::new() }
+        Self { seats: exp.seats().to_vec(), index_of, classes, parts: BTreeMap::new() }
     }
 
-    /// Takes one diagnostics message of `seat` (invalid ones are ignored).
-    pub fn add(&mut self, seat: usize, d: &AgentDiagnostics) {
-        if d.validate().is_err() || d.agent != Seat::BOTH[seat].name() {
-            return;
+    /// Takes one agent's diagnostics of one step, received on `from`'s topic; false (and
+    /// ignored) when the message names another seat.
+    pub fn add(&mut self, from: Seat, d: &SeatDiagnostics) -> bool {
+        if d.seat != from {
+            return false;
         }
-        let entry = self.parts.entry((d.run, d.trial, seat)).or_default();
-        match d.step {
+        let entry = self.parts.entry((d.key.trial, d.seat)).or_default();
+        match d.key.step {
             1 => {
-                entry.goal = Some(if d.goal == "red" { "red" } else { "blue" });
+                entry.goal = Some(d.goal.name());
                 entry.prior = Some(d.trial_prior);
                 let allowed: Option<Vec<usize>> =
                     d.allowed_policies.iter().map(|id| self.index_of.get(id).copied()).collect();
@@ -78,15 +86,14 @@ impl Diagnostics {
             2 => entry.step2 = Some(d.context_belief.to_vec()),
             _ => {}
         }
+        true
     }
 
-    /// Whether every played trial has both agents' first (and second) step.
+    /// Whether every played trial has every agent's first (and second) step.
     pub fn complete(&self, played: &[PlayedTrial]) -> bool {
         played.iter().all(|p| {
-            (0..2).all(|s| {
-                self.parts
-                    .get(&(p.run, p.trial, s))
-                    .is_some_and(|a| a.first.is_some() && (p.t_end < 2 || a.step2.is_some()))
+            self.seats.iter().all(|&s| {
+                self.parts.get(&(p.key, s)).is_some_and(|a| a.first.is_some() && (p.t_end < 2 || a.step2.is_some()))
             })
         })
     }
@@ -96,20 +103,21 @@ impl Diagnostics {
         let mut csv = trials_csv::header_line();
         let mut outcomes = String::from("run,trial,outcome,steps,reason\n");
         for p in played {
-            let views = [0usize, 1].map(|s| {
-                let a = self.parts.get(&(p.run, p.trial, s)).cloned().unwrap_or_default();
+            let views = Seat::BOTH.map(|s| {
+                let a = self.parts.get(&(p.key, s)).cloned().unwrap_or_default();
                 AgentTrialView {
-                    path: p.paths[s].clone(),
+                    path: p.paths.get(s.index()).cloned().unwrap_or_default(),
                     goal: a.goal.unwrap_or("unknown"),
                     prior: a.prior.unwrap_or([f64::NAN; 4]),
                     first_step: a.first,
                     context_step2: a.step2,
                 }
             });
-            let m =
-                metrics_from_views(exp, (p.run as usize, p.trial as usize, p.outcome, p.t_end), views, &self.classes);
+            let (run, trial) = (p.key.run as usize, p.key.trial as usize);
+            let m = metrics_from_views(exp, (run, trial, p.result.name(), p.t_end), views, &self.classes);
             csv.push_str(&trials_csv::row_line(&m));
-            outcomes.push_str(&format!("{},{},{},{},{}\n", p.run, p.trial, p.outcome, p.t_end, p.reason));
+            let reason = p.reason.as_ref().map(ToString::to_string).unwrap_or_default();
+            outcomes.push_str(&format!("{run},{trial},{},{},{reason}\n", p.result.name(), p.t_end));
         }
         (csv, outcomes)
     }

@@ -1,0 +1,227 @@
+//! Every node's own parameters, typed (decision 0011): taken out of the merged parameter tree
+//! before the experiment is parsed from what remains, so each value is parsed once and a bad
+//! one is an error that names it, its value and where it came from (file or command line).
+
+use super::tree::{ParamSource, ParamTree};
+use crate::engine::PolicyFilter;
+use crate::error::ConfigError;
+use crate::maze::Seat;
+use serde_yaml::Value;
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// The world node's parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorldParams {
+    /// Where `trials.csv`, `outcomes.csv` and `timing.txt` go.
+    pub out: Option<PathBuf>,
+    /// Longest wait for the actions of a step before the trial fails (default 10 s).
+    pub step_timeout: Duration,
+    /// Longest wait for the agents to appear (default 30 s).
+    pub discovery_timeout: Duration,
+    /// Readers besides the agents (observers, recorders) to wait for before starting.
+    pub observers: usize,
+    /// Shortest wall time per step, so that people can follow (default 0).
+    pub step_period: Duration,
+}
+
+/// The agent node's parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AgentParams {
+    /// The seat it takes.
+    pub seat: Seat,
+    /// A partner outside the model (a person, a replay) makes it re-plan at every step
+    /// (decision 0012).
+    pub partner: Partner,
+    /// Longest wait for the world to appear.
+    pub discovery_timeout: Duration,
+    /// Readers of its topics besides the world to wait for.
+    pub observers: usize,
+}
+
+/// Who the agent plays with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Partner {
+    /// Another agent of the model: the reference planning.
+    Model,
+    /// Anyone else: receding-horizon planning.
+    External,
+}
+
+impl Partner {
+    /// The policy filter this partner asks for, if it changes the experiment's.
+    pub fn policy_filter(self) -> Option<PolicyFilter> {
+        (self == Partner::External).then_some(PolicyFilter::RecedingHorizon)
+    }
+}
+
+/// The recorder node's parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecorderParams {
+    /// The bag directory (required).
+    pub out: PathBuf,
+    /// Longest wait for a world to appear.
+    pub discovery_timeout: Duration,
+}
+
+/// Parameters a node declares: their names, and how they are read from the tree.
+pub trait NodeParams: Sized {
+    /// The names of the parameters, as given after `-p`.
+    const NAMES: &'static [&'static str];
+    /// Takes the node's parameters out of `tree`.
+    fn take(tree: &mut ParamTree) -> Result<Self, ConfigError>;
+}
+
+impl NodeParams for WorldParams {
+    const NAMES: &'static [&'static str] = &["out", "step_timeout", "discovery_timeout", "observers", "step_period"];
+    fn take(tree: &mut ParamTree) -> Result<Self, ConfigError> {
+        Ok(Self {
+            out: take_path(tree, "out")?,
+            step_timeout: take_seconds(tree, "step_timeout", 10.0, Positive::Strictly)?,
+            discovery_timeout: take_seconds(tree, "discovery_timeout", 30.0, Positive::Strictly)?,
+            observers: take_count(tree, "observers")?,
+            step_period: take_seconds(tree, "step_period", 0.0, Positive::OrZero)?,
+        })
+    }
+}
+
+impl NodeParams for AgentParams {
+    const NAMES: &'static [&'static str] = &["seat", "partner", "discovery_timeout", "observers"];
+    fn take(tree: &mut ParamTree) -> Result<Self, ConfigError> {
+        let seat = match tree.take("seat") {
+            None => return Err(missing(tree, "seat", "white or grey")),
+            Some((v, origin)) => text(&v)
+                .and_then(Seat::from_name)
+                .ok_or_else(|| invalid(origin, "seat", &v, "expected white or grey"))?,
+        };
+        let partner = match tree.take("partner") {
+            None => Partner::Model,
+            Some((v, origin)) => match text(&v) {
+                Some("model") => Partner::Model,
+                Some("external") => Partner::External,
+                _ => return Err(invalid(origin, "partner", &v, "expected model or external")),
+            },
+        };
+        Ok(Self {
+            seat,
+            partner,
+            discovery_timeout: take_seconds(tree, "discovery_timeout", 30.0, Positive::Strictly)?,
+            observers: take_count(tree, "observers")?,
+        })
+    }
+}
+
+impl NodeParams for RecorderParams {
+    const NAMES: &'static [&'static str] = &["out", "discovery_timeout"];
+    fn take(tree: &mut ParamTree) -> Result<Self, ConfigError> {
+        Ok(Self {
+            out: take_path(tree, "out")?.ok_or_else(|| missing(tree, "out", "the bag directory"))?,
+            discovery_timeout: take_seconds(tree, "discovery_timeout", 30.0, Positive::Strictly)?,
+        })
+    }
+}
+
+fn text(v: &Value) -> Option<&str> {
+    v.as_str()
+}
+
+fn show(v: &Value) -> String {
+    serde_yaml::to_string(v).map(|s| s.trim().to_string()).unwrap_or_default()
+}
+
+fn invalid(origin: ParamSource, key: &str, v: &Value, reason: &str) -> ConfigError {
+    ConfigError::Invalid { origin, key: key.to_string(), value: show(v), reason: reason.to_string() }
+}
+
+fn missing(tree: &ParamTree, key: &str, what: &str) -> ConfigError {
+    ConfigError::Invalid {
+        origin: ParamSource::File(tree.file().to_path_buf()),
+        key: key.to_string(),
+        value: "<missing>".into(),
+        reason: format!("required: -p {key}:=VALUE ({what})"),
+    }
+}
+
+/// Whether zero seconds are allowed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Positive {
+    Strictly,
+    OrZero,
+}
+
+/// The longest time a node parameter may name (about 11.6 days): clocks plus this cannot
+/// overflow, so a huge value is an error, not a panic.
+pub const MAX_SECONDS: f64 = 1e6;
+
+/// Seconds as a number (`10`, `0.5`), at most [`MAX_SECONDS`].
+fn take_seconds(tree: &mut ParamTree, key: &str, default: f64, positive: Positive) -> Result<Duration, ConfigError> {
+    let Some((v, origin)) = tree.take(key) else {
+        return Ok(Duration::from_secs_f64(default));
+    };
+    let ok = |s: f64| s <= MAX_SECONDS && (s > 0.0 || (positive == Positive::OrZero && s == 0.0));
+    let reason = match positive {
+        Positive::Strictly => "expected a positive number of seconds, at most 1e6",
+        Positive::OrZero => "expected a number of seconds ≥ 0, at most 1e6",
+    };
+    v.as_f64()
+        .filter(|&s| ok(s))
+        .and_then(|s| Duration::try_from_secs_f64(s).ok())
+        .ok_or_else(|| invalid(origin, key, &v, reason))
+}
+
+fn take_count(tree: &mut ParamTree, key: &str) -> Result<usize, ConfigError> {
+    let Some((v, origin)) = tree.take(key) else { return Ok(0) };
+    v.as_u64()
+        .and_then(|n| usize::try_from(n).ok())
+        .ok_or_else(|| invalid(origin, key, &v, "expected a count (0, 1, 2, …)"))
+}
+
+fn take_path(tree: &mut ParamTree, key: &str) -> Result<Option<PathBuf>, ConfigError> {
+    let Some((v, origin)) = tree.take(key) else { return Ok(None) };
+    match text(&v) {
+        Some(p) if !p.is_empty() => Ok(Some(PathBuf::from(p))),
+        _ => Err(invalid(origin, key, &v, "expected a path")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tree(params: &[(&str, &str)]) -> ParamTree {
+        let file = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("config/sim2_leader_red.yaml");
+        let mut t = ParamTree::load(&file).unwrap();
+        for (k, v) in params {
+            t.set(k, v, format!("-p {k}:={v}")).unwrap();
+        }
+        t
+    }
+
+    #[test]
+    fn node_parameters_are_typed_and_bad_ones_name_parameter_value_and_argument() {
+        let w = WorldParams::take(&mut tree(&[("step_period", "0.5"), ("out", "x")])).unwrap();
+        assert_eq!(
+            (w.step_period, w.step_timeout, w.out),
+            (Duration::from_millis(500), Duration::from_secs(10), Some("x".into()))
+        );
+        for (k, v, reason) in [
+            ("step_timeout", "0", "positive"),
+            ("step_timeout", "1e300", "positive"),
+            ("discovery_timeout", "1e19", "positive"),
+            ("step_period", "-1", "≥ 0"),
+            ("observers", "-2", "count"),
+            ("observers", "two", "count"),
+        ] {
+            let e = WorldParams::take(&mut tree(&[(k, v)])).unwrap_err().to_string();
+            assert!(e.contains(&format!("command line `-p {k}:={v}`")) && e.contains(k) && e.contains(reason), "{e}");
+        }
+        let a = AgentParams::take(&mut tree(&[("seat", "grey"), ("partner", "external")])).unwrap();
+        assert_eq!((a.seat, a.partner), (Seat::Grey, Partner::External));
+        let e = AgentParams::take(&mut tree(&[("seat", "blue")])).unwrap_err().to_string();
+        assert!(e.contains("`seat` = blue") && e.contains("white or grey"), "{e}");
+        let e = AgentParams::take(&mut tree(&[])).unwrap_err().to_string();
+        assert!(e.contains("seat") && e.contains("required"), "{e}");
+        let e = RecorderParams::take(&mut tree(&[])).unwrap_err().to_string();
+        assert!(e.contains("out") && e.contains("bag directory"), "{e}");
+    }
+}

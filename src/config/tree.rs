@@ -1,0 +1,157 @@
+//! The parameter tree of one node section: the parameter file's `ros__parameters` with the
+//! command line's overrides merged in by dotted name, each value remembering where it came
+//! from. Typed parameters (the experiment's, a node's own) are parsed from it once, and every
+//! error names the parameter, its value and its source.
+
+use crate::error::ConfigError;
+use serde_yaml::{Mapping, Value};
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// Where a parameter's value came from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ParamSource {
+    /// A parameter file.
+    File(PathBuf),
+    /// A command-line argument, as given (`-p white.alpha:=32.0`, `--trials 5`).
+    CommandLine(String),
+}
+
+impl fmt::Display for ParamSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ParamSource::File(path) => write!(f, "{}", path.display()),
+            ParamSource::CommandLine(arg) => write!(f, "command line `{arg}`"),
+        }
+    }
+}
+
+/// A parameter file's single node section, with overrides.
+#[derive(Debug, Clone)]
+pub struct ParamTree {
+    file: PathBuf,
+    node: String,
+    params: Mapping,
+    /// Dotted names set from the command line, with the argument as given; later ones win.
+    overrides: Vec<(String, String)>,
+}
+
+impl ParamTree {
+    /// Reads and parses `file`.
+    pub fn load(file: &Path) -> Result<Self, ConfigError> {
+        let text =
+            std::fs::read_to_string(file).map_err(|source| ConfigError::Read { file: file.to_path_buf(), source })?;
+        Self::parse(file, &text)
+    }
+
+    /// Parses parameter-file text (`file` only names it in errors): exactly one node section
+    /// (e.g. `/**:`) holding `ros__parameters`.
+    pub fn parse(file: &Path, text: &str) -> Result<Self, ConfigError> {
+        let origin = ParamSource::File(file.to_path_buf());
+        let parse_err = |message: String| ConfigError::Parse { origin: origin.clone(), message };
+        let doc: Value = serde_yaml::from_str(text).map_err(|e| parse_err(e.to_string()))?;
+        let Value::Mapping(sections) = doc else {
+            return Err(parse_err(
+                "expected a mapping of node sections (e.g. `/**:`) holding `ros__parameters`".into(),
+            ));
+        };
+        if sections.len() != 1 {
+            let keys: Vec<String> = sections.keys().map(|k| key_text(k)).collect();
+            return Err(parse_err(format!(
+                "expected exactly one node section (e.g. `/**:`) holding `ros__parameters`, found {keys:?}"
+            )));
+        }
+        let Some((node, section)) = sections.into_iter().next() else {
+            return Err(parse_err("empty file".into()));
+        };
+        let node = key_text(&node);
+        let Value::Mapping(mut section) = section else {
+            return Err(parse_err(format!("`{node}` must hold `ros__parameters`")));
+        };
+        let params = match section.remove("ros__parameters") {
+            Some(Value::Mapping(params)) => params,
+            Some(_) => return Err(parse_err(format!("`{node}.ros__parameters` must be a mapping of parameters"))),
+            None => return Err(parse_err(format!("`{node}` has no `ros__parameters`"))),
+        };
+        if let Some(other) = section.keys().next() {
+            return Err(parse_err(format!("`{node}` holds `{}` besides `ros__parameters`", key_text(other))));
+        }
+        Ok(Self { file: file.to_path_buf(), node, params, overrides: Vec::new() })
+    }
+
+    /// The parameter file.
+    pub fn file(&self) -> &Path {
+        &self.file
+    }
+
+    /// The node key of the section (e.g. `/**`).
+    pub fn node(&self) -> &str {
+        &self.node
+    }
+
+    /// Sets dotted `name` to the YAML `value`; `given_as` is the argument as the user wrote it.
+    pub fn set(&mut self, name: &str, value: &str, given_as: String) -> Result<(), ConfigError> {
+        let origin = ParamSource::CommandLine(given_as.clone());
+        let err = |message: String| ConfigError::Parse { origin: origin.clone(), message };
+        let parsed: Value = serde_yaml::from_str(value).map_err(|e| err(format!("the value is not YAML: {e}")))?;
+        let parts: Vec<&str> = name.split('.').collect();
+        if parts.iter().any(|p| p.is_empty()) {
+            return Err(err(format!("`{name}` is not a parameter name")));
+        }
+        let mut node = &mut self.params;
+        for (i, part) in parts.iter().enumerate() {
+            let key = Value::String((*part).to_string());
+            if i + 1 == parts.len() {
+                node.insert(key, parsed);
+                break;
+            }
+            let entry = node.entry(key).or_insert_with(|| Value::Mapping(Mapping::new()));
+            node = entry
+                .as_mapping_mut()
+                .ok_or_else(|| err(format!("`{}` is not a group of parameters", parts[..=i].join("."))))?;
+        }
+        self.overrides.push((name.to_string(), given_as));
+        Ok(())
+    }
+
+    /// Removes the top-level parameter `name` (a node's own parameter) and returns its value
+    /// and source.
+    pub fn take(&mut self, name: &str) -> Option<(Value, ParamSource)> {
+        let value = self.params.remove(name)?;
+        Some((value, self.source_of(name)))
+    }
+
+    /// Where the value of dotted `key` came from: the last override that set it or a group
+    /// holding it, else the file.
+    pub fn source_of(&self, key: &str) -> ParamSource {
+        let covers = |set: &str| key == set || key.strip_prefix(set).is_some_and(|rest| rest.starts_with('.'));
+        match self.overrides.iter().rev().find(|(set, _)| covers(set)) {
+            Some((_, given)) => ParamSource::CommandLine(given.clone()),
+            None => ParamSource::File(self.file.clone()),
+        }
+    }
+
+    /// Deserialises the remaining parameters as `T`; an error names the dotted key and its
+    /// source.
+    pub fn deserialize<T: serde::de::DeserializeOwned>(&self) -> Result<T, ConfigError> {
+        serde_path_to_error::deserialize(Value::Mapping(self.params.clone())).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner().to_string();
+            // An unknown field is reported at its parent: name the field itself.
+            let unknown = inner.strip_prefix("unknown field `").and_then(|r| r.split('`').next()).map(str::to_string);
+            let key = match (unknown, path.as_str()) {
+                (Some(field), ".") => field,
+                (Some(field), parent) => format!("{parent}.{field}"),
+                (None, _) => path,
+            };
+            ConfigError::Parse { origin: self.source_of(&key), message: format!("`{key}`: {inner}") }
+        })
+    }
+}
+
+fn key_text(k: &Value) -> String {
+    match k {
+        Value::String(s) => s.clone(),
+        other => serde_yaml::to_string(other).map(|s| s.trim().to_string()).unwrap_or_default(),
+    }
+}

@@ -1,0 +1,199 @@
+//! The active-inference agent as a seat of the lock-step (MODEL.md §7-10): the same machine
+//! answers world states in the offline loop and in an agent node. It keeps the agent across
+//! trials ([`AgentSession`]: changes of mind, rebuilds, the between-trial update) and within
+//! a trial ([`AgentRuntime`]: observe, exchange, act), and draws only from its own stream.
+//!
+//! Per step after the first it draws, in this order: the private observations of its new
+//! state, the exchange resample, the action, the next private states (decision 0002).
+
+use super::messages::{SeatAction, StepState, TrialEnd, TrialKey};
+use super::seat_protocol::{SeatInput, SeatProtocol, SeatTurn};
+use crate::dyad::agent_runtime::{AgentRuntime, PartnerView};
+use crate::dyad::agent_session::{is_rebuild_trial, AgentSession};
+use crate::dyad::{AgentTrial, DrawSource, Experiment, StepRecord};
+use crate::engine::Workspace;
+use crate::error::SimError;
+use crate::maze::model::factor;
+use crate::maze::{Goal, JointAction, Seat};
+
+/// What the agent did with an input, in order.
+#[derive(Debug, Clone)]
+pub enum AgentReply {
+    /// Its answer to a step, with the step's record (for diagnostics).
+    Act {
+        /// The action to send.
+        action: SeatAction,
+        /// Everything the agent computed for it.
+        record: Box<StepRecord>,
+        /// The goal of its model in this trial.
+        goal: Goal,
+        /// Its prior belief `d2` of this trial.
+        prior: [f64; 4],
+    },
+    /// A trial it played ended.
+    TrialDone {
+        /// Which trial.
+        key: TrialKey,
+        /// Whether the models were rebuilt before it.
+        rebuilt: bool,
+        /// The agent's record of the trial.
+        record: Box<AgentTrial>,
+        /// Its steps.
+        steps: Vec<StepRecord>,
+    },
+}
+
+/// The trial being played.
+#[derive(Debug)]
+struct Playing {
+    key: TrialKey,
+    runtime: AgentRuntime,
+    rebuilt: bool,
+    goal: Goal,
+    prior: [f64; 4],
+}
+
+/// One agent in its seat, across the trials and runs of a session.
+#[derive(Debug)]
+pub struct AgentSeat<'e, D> {
+    exp: &'e Experiment,
+    seat: Seat,
+    draws: D,
+    protocol: SeatProtocol,
+    session: AgentSession,
+    session_run: u32,
+    next_trial: u32,
+    playing: Option<Playing>,
+    ws: Workspace,
+}
+
+impl<'e, D: DrawSource> AgentSeat<'e, D> {
+    /// `seat`'s agent for every run and trial of `exp`, with its own stream `draws`.
+    pub fn new(exp: &'e Experiment, seat: Seat, draws: D) -> Self {
+        Self {
+            exp,
+            seat,
+            draws,
+            protocol: SeatProtocol::new(exp.runs as u32, exp.trials as u32),
+            session: AgentSession::new(exp, seat),
+            session_run: 0,
+            next_trial: 1,
+            playing: None,
+            ws: Workspace::default(),
+        }
+    }
+
+    /// The seat.
+    pub fn seat(&self) -> Seat {
+        self.seat
+    }
+
+    /// The session's last trial has ended.
+    pub fn is_done(&self) -> bool {
+        self.protocol.is_done()
+    }
+
+    /// Inputs ignored as stale, duplicate or out of order.
+    pub fn ignored(&self) -> usize {
+        self.protocol.ignored
+    }
+
+    /// Takes a checked state or outcome and returns what the agent did.
+    pub fn on_input(&mut self, input: SeatInput) -> Result<Vec<AgentReply>, SimError> {
+        let mut replies = Vec::new();
+        for turn in self.protocol.push(input) {
+            match turn {
+                SeatTurn::Begin(key) => self.begin(key)?,
+                SeatTurn::Answer(state) => replies.push(self.answer(&state)?),
+                SeatTurn::End(end) => replies.push(self.end(&end)?),
+            }
+        }
+        Ok(replies)
+    }
+
+    /// A new trial: a fresh session (and stream) for a new run, the changes of mind of trials
+    /// this seat missed, then the trial's model (MODEL.md §9).
+    fn begin(&mut self, key: TrialKey) -> Result<(), SimError> {
+        let exp = self.exp;
+        if key.run != self.session_run {
+            self.session_run = key.run;
+            self.session = AgentSession::new(exp, self.seat);
+            self.draws.begin_run(key.run as usize)?;
+            self.next_trial = 1;
+        }
+        if key.trial != self.next_trial {
+            log::warn!("{} joins at {key} (expected trial {})", self.seat, self.next_trial);
+        }
+        for skipped in self.next_trial as usize..key.trial as usize {
+            self.session.apply_changes_of_mind(exp, skipped);
+        }
+        let trial = key.trial as usize;
+        self.draws.begin_trial(trial)?;
+        self.session.apply_changes_of_mind(exp, trial);
+        let rebuilt = is_rebuild_trial(exp, trial);
+        self.session.begin_trial(exp, rebuilt, &mut self.draws)?;
+        let model = self.session.model()?;
+        let goal = self.session.goal().ok_or_else(|| SimError::Draw("no goal after the model build".into()))?;
+        let mut prior = [0.0; 4];
+        prior.iter_mut().zip(self.session.belief()).for_each(|(p, b)| *p = *b);
+        let own = exp.agent(self.seat).start;
+        let runtime = AgentRuntime::new(self.seat, model, own, exp.agent(self.seat.other()).start);
+        self.playing = Some(Playing { key, runtime, rebuilt, goal, prior });
+        Ok(())
+    }
+
+    /// Step 1: act. Later steps: observe the new state, exchange with the partner, act.
+    fn answer(&mut self, state: &StepState) -> Result<AgentReply, SimError> {
+        let (exp, seat) = (self.exp, self.seat);
+        let playing = self.playing.as_mut().ok_or_else(|| SimError::Draw(format!("{}: no trial begun", state.key)))?;
+        let model = self.session.model()?;
+        let t = state.key.step as usize - 1;
+        if t > 0 {
+            let (me, partner) = (seat.index(), seat.other().index());
+            let cell = |v: &[crate::maze::Cell], i: usize| {
+                v.get(i).copied().ok_or_else(|| SimError::Draw(format!("{}: no cell of seat {i}", state.key)))
+            };
+            let partner_move = state.last_moves.get(partner).copied().flatten().ok_or_else(|| {
+                SimError::Draw(format!("{}: no move of {} at the previous step", state.key, seat.other()))
+            })?;
+            playing.runtime.observe(
+                model,
+                t - 1,
+                cell(&state.cells, me)?,
+                cell(&state.observed, me)?,
+                &mut self.draws,
+            )?;
+            let view = PartnerView { partner_move, partner_observation: cell(&state.observed, partner)? };
+            playing.runtime.exchange(model, t, view, &mut self.draws)?;
+        }
+        playing.runtime.act(model, t, exp.horizon(), &mut self.draws, &mut self.ws)?;
+        let record =
+            playing.runtime.steps().last().cloned().ok_or_else(|| SimError::Draw("no step recorded".into()))?;
+        let joint = JointAction::from_index(record.action).unwrap_or(JointAction::WAIT);
+        let action = SeatAction { seat, key: state.key, r#move: joint.own, predicted_other: Some(joint.other) };
+        Ok(AgentReply::Act { action, record: Box::new(record), goal: playing.goal, prior: playing.prior })
+    }
+
+    /// The trial's end: observe where it ended (when the world moved everyone after the last
+    /// decision), then the between-trial update (MODEL.md §10).
+    fn end(&mut self, end: &TrialEnd) -> Result<AgentReply, SimError> {
+        let exp = self.exp;
+        let mut playing = self.playing.take().ok_or_else(|| SimError::Draw(format!("{}: no trial begun", end.key)))?;
+        let model = self.session.model()?;
+        let acted = playing.runtime.steps().len();
+        if end.steps < exp.horizon() && end.reason.is_none() && acted > 0 {
+            if let Some(&cell) = end.final_cells.get(self.seat.index()) {
+                playing.runtime.observe(model, acted - 1, cell, cell, &mut self.draws)?;
+            }
+        }
+        let last = playing.runtime.steps().last().map(|s| s.decision.posterior[factor::CONTEXT].clone());
+        let record = self.session.end_trial(exp, end.result.goal(), last.as_deref(), &mut self.draws)?;
+        self.next_trial = end.key.trial + 1;
+        Ok(AgentReply::TrialDone {
+            key: playing.key,
+            rebuilt: playing.rebuilt,
+            record: Box::new(record),
+            steps: playing.runtime.into_steps(),
+        })
+    }
+}

@@ -1,0 +1,24 @@
+//! The lock-step protocol of the dyad (MODEL.md §8, decision 0010) as state machines without
+//! I/O, clocks or async. Every driver runs these machines and only moves their inputs and
+//! outputs: the offline loop ([`run_trials`]), the world and agent nodes over DDS, the replay of
+//! a recorded seat, and (next) the browser seat of a person.
+//!
+//! - [`WorldMachine`]: show a state, collect one action per seat, move everyone, announce the
+//!   outcome, go on with the next trial; time limits arrive as [`WorldMachine::time_out`].
+//! - [`SeatProtocol`]: which states a seat answers and when its trials begin and end.
+//! - [`AgentSeat`]: the active-inference agent in a seat.
+//!
+//! They take checked values ([`StepState`], [`SeatAction`], [`TrialEnd`]); wire messages become
+//! those only in `interface::boundary`.
+
+mod agent_seat;
+mod messages;
+mod offline;
+mod seat_protocol;
+mod world_machine;
+
+pub use agent_seat::{AgentReply, AgentSeat};
+pub use messages::{FailReason, SeatAction, StepKey, StepState, TrialEnd, TrialKey};
+pub use offline::run_trials;
+pub use seat_protocol::{SeatInput, SeatProtocol, SeatTurn, MAX_PENDING};
+pub use world_machine::{Rejection, WorldMachine, WorldOutput};

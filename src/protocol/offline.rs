@@ -1,0 +1,69 @@
+//! The offline driver: one run of the lock-step in one process, the world machine and one
+//! agent seat per seat passing checked values to each other (what the nodes pass over DDS).
+//! `simulate`, the batch and the golden-trace replay all run through here.
+
+use super::agent_seat::{AgentReply, AgentSeat};
+use super::messages::TrialEnd;
+use super::seat_protocol::SeatInput;
+use super::world_machine::{WorldMachine, WorldOutput};
+use crate::dyad::{DrawSource, Experiment, Stream, TrialPlay, TrialRecord};
+use crate::error::SimError;
+
+/// Plays run `run` of `exp`: every trial, with each stream's draws from `draws(stream)`.
+pub fn run_trials<D: DrawSource>(
+    exp: &Experiment,
+    run: usize,
+    mut draws: impl FnMut(Stream) -> D,
+) -> Result<Vec<TrialRecord>, SimError> {
+    let run = u32::try_from(run).map_err(|_| SimError::Draw(format!("run {run} is out of range")))?;
+    let (mut world, first) = WorldMachine::new(exp, (run, run), draws(Stream::World))?;
+    let mut seats: Vec<AgentSeat<'_, D>> =
+        exp.seats().iter().map(|&s| AgentSeat::new(exp, s, draws(Stream::Seat(s)))).collect();
+    let mut records = Vec::with_capacity(exp.trials);
+    let mut state = first;
+    loop {
+        for seat in seats.iter_mut() {
+            for reply in seat.on_input(SeatInput::State(state.clone()))? {
+                if let AgentReply::Act { action, .. } = reply {
+                    world.on_action(&action).map_err(|r| SimError::Draw(r.describe(&action, world.playing())))?;
+                }
+            }
+        }
+        match world.advance()? {
+            WorldOutput::Step(next) => state = next,
+            WorldOutput::TrialOver { end, next, .. } => {
+                records.push(trial_record(&mut seats, &end)?);
+                match next {
+                    Some(next) => state = next,
+                    None => return Ok(records),
+                }
+            }
+        }
+    }
+}
+
+/// Hands the trial's end to every seat and assembles what they recorded.
+fn trial_record<D: DrawSource>(seats: &mut [AgentSeat<'_, D>], end: &TrialEnd) -> Result<TrialRecord, SimError> {
+    let mut agents = Vec::with_capacity(seats.len());
+    let mut steps = Vec::with_capacity(seats.len());
+    let mut rebuild = false;
+    for seat in seats.iter_mut() {
+        for reply in seat.on_input(SeatInput::End(end.clone()))? {
+            if let AgentReply::TrialDone { record, steps: s, rebuilt, .. } = reply {
+                agents.push(*record);
+                steps.push(s);
+                rebuild = rebuilt;
+            }
+        }
+    }
+    if agents.len() != seats.len() {
+        return Err(SimError::Draw(format!(
+            "{}: {} of {} seats recorded the trial",
+            end.key,
+            agents.len(),
+            seats.len()
+        )));
+    }
+    let play = TrialPlay { steps, t_end: end.steps, final_positions: end.final_cells.clone(), outcome: end.result };
+    Ok(TrialRecord { trial: end.key.trial as usize, rebuild, agents, play })
+}
