@@ -137,6 +137,34 @@ fn garbage_on_the_action_topic_is_rejected_and_the_run_is_unchanged() {
     eprintln!("rejected {rejected} garbage actions");
 }
 
+#[test]
+fn world_states_that_are_not_the_worlds_leave_the_run_unchanged() {
+    start_isolated_check();
+    let domain = 76;
+    let out = std::env::temp_dir().join(format!("ii-peers-forge-{}", std::process::id()));
+    // The forger starts first; during the first trial it sees (the world is paced) it publishes
+    // states for the next two trials: malformed ones and one well-formed trial start.
+    let mut all = Killer(vec![peer(domain, &["forge", "--timeout", "60"])]);
+    std::thread::sleep(Duration::from_millis(1000));
+    let common = [p("runs:=1"), p("trials:=6")];
+    spawn_agents(&mut all, domain, &common);
+    let mut world = common.to_vec();
+    world.extend([format!("out:={}", out.display()), p("step_period:=0.03")]);
+    all.0.push(rust_node(env!("CARGO_BIN_EXE_world_node"), domain, &world));
+    let said = finish(&mut all.0[0], Duration::from_secs(60));
+    let v: serde_json::Value = serde_json::from_str(said.trim()).expect("forger JSON");
+    assert_eq!(v["sent"], 4, "the forger saw no world state: {v}");
+    let seen_trial = v["seen"][1].as_u64().unwrap_or(99);
+    assert!(seen_trial <= 4, "the forgeries were meant to land before the last trials: {v}");
+    for c in all.0.iter_mut().skip(1) {
+        finish(c, Duration::from_secs(60));
+    }
+    let offline = offline_trials(&root().join("config/sim2_leader_red.yaml"), "1", "6", &out.join("offline"));
+    let outcomes = std::fs::read_to_string(out.join("outcomes.csv")).unwrap();
+    assert!(!outcomes.contains("timeout"), "an agent skipped a trial:\n{outcomes}");
+    assert_eq!(std::fs::read_to_string(out.join("trials.csv")).unwrap(), offline, "the forged states changed the run");
+}
+
 fn seat_run(domain: u16, path: &str, partner: &str, tag: &str) -> Vec<Vec<String>> {
     let out = std::env::temp_dir().join(format!("ii-peers-{tag}-{}", std::process::id()));
     let mut all =

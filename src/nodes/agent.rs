@@ -44,7 +44,8 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
             return Err(NodeError::Timeout(format!("no world node matched within {:?}", params.discovery_timeout)));
         }
         let session = Session::of(&exp);
-        let mut agent = AgentSeat::new(&exp, seat, SeededDraws::new(exp.seed, Stream::Seat(seat)));
+        let runs = (1, exp.runs as u32);
+        let mut agent = AgentSeat::new(&exp, seat, runs, SeededDraws::new(exp.seed, Stream::Seat(seat)));
         let mut rejected = 0usize;
         while !agent.is_done() {
             match next_input(&states, &outcomes, &session).await {

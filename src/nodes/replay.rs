@@ -326,7 +326,7 @@ fn play_seat(
         let live = live_session(&params, recorded, opts).await?;
         log::info!("playing {} recorded actions of {seat} for {} trials", script.len(), live.runs * live.trials);
         let session = Session::of(&live);
-        let mut protocol = SeatProtocol::new(live.runs as u32, live.trials as u32);
+        let mut protocol = SeatProtocol::new((1, live.runs as u32), live.trials as u32);
         let mut report = ReplayReport::default();
         let mut ended = BTreeSet::new();
         let mut rejected = 0usize;

@@ -68,13 +68,13 @@ pub struct AgentSeat<'e, D> {
 }
 
 impl<'e, D: DrawSource> AgentSeat<'e, D> {
-    /// `seat`'s agent for every run and trial of `exp`, with its own stream `draws`.
-    pub fn new(exp: &'e Experiment, seat: Seat, draws: D) -> Self {
+    /// `seat`'s agent for runs `runs.0..=runs.1` of `exp`, with its own stream `draws`.
+    pub fn new(exp: &'e Experiment, seat: Seat, runs: (u32, u32), draws: D) -> Self {
         Self {
             exp,
             seat,
             draws,
-            protocol: SeatProtocol::new(exp.runs as u32, exp.trials as u32),
+            protocol: SeatProtocol::new(runs, exp.trials as u32),
             session: AgentSession::new(exp, seat),
             session_run: 0,
             next_trial: 1,

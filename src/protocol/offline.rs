@@ -18,7 +18,7 @@ pub fn run_trials<D: DrawSource>(
     let run = u32::try_from(run).map_err(|_| SimError::Draw(format!("run {run} is out of range")))?;
     let (mut world, first) = WorldMachine::new(exp, (run, run), draws(Stream::World))?;
     let mut seats: Vec<AgentSeat<'_, D>> =
-        exp.seats().iter().map(|&s| AgentSeat::new(exp, s, draws(Stream::Seat(s)))).collect();
+        exp.seats().iter().map(|&s| AgentSeat::new(exp, s, (run, run), draws(Stream::Seat(s)))).collect();
     let mut records = Vec::with_capacity(exp.trials);
     let mut state = first;
     loop {

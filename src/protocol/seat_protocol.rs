@@ -7,7 +7,8 @@
 //! first state before the current trial's outcome: inputs for later trials wait in a bounded
 //! buffer until their turn. Trials follow each other in the world's order: once a seat has
 //! played or seen the end of a trial, only the next one can begin. A seat that has seen
-//! nothing yet (it joined late or came back after a crash) takes the first trial start it sees.
+//! nothing yet begins with the session's first trial, or, when it joined late or came back
+//! after a crash, with the trial after the first end it sees.
 
 use super::messages::{StepState, TrialEnd, TrialKey};
 use std::collections::VecDeque;
@@ -48,7 +49,8 @@ pub const MAX_PENDING: usize = 1024;
 /// Where a seat is in the session.
 #[derive(Debug, Clone)]
 pub struct SeatProtocol {
-    runs: u32,
+    first_run: u32,
+    last_run: u32,
     trials: u32,
     /// The last trial that ended (played or not).
     last_ended: Option<TrialKey>,
@@ -77,9 +79,17 @@ enum Class {
 }
 
 impl SeatProtocol {
-    /// A seat of a session of `runs` runs × `trials` trials.
-    pub fn new(runs: u32, trials: u32) -> Self {
-        Self { runs, trials, last_ended: None, current: None, pending: VecDeque::new(), ignored: 0 }
+    /// A seat of a session of runs `runs.0..=runs.1`, `trials` trials each.
+    pub fn new(runs: (u32, u32), trials: u32) -> Self {
+        Self {
+            first_run: runs.0,
+            last_run: runs.1,
+            trials,
+            last_ended: None,
+            current: None,
+            pending: VecDeque::new(),
+            ignored: 0,
+        }
     }
 
     /// The trial being played.
@@ -89,7 +99,7 @@ impl SeatProtocol {
 
     /// The session's last trial has ended.
     pub fn is_done(&self) -> bool {
-        self.last_ended == Some(TrialKey::new(self.runs, self.trials))
+        self.last_ended == Some(TrialKey::new(self.last_run, self.trials))
     }
 
     /// Takes one input and returns the turns it (and any input it unblocks) gives.
@@ -122,6 +132,14 @@ impl SeatProtocol {
         }
     }
 
+    /// The trial that may begin next: the one after the last that ended, or the session's first
+    /// for a seat that has seen no end yet. A seat that joins later (or comes back) begins
+    /// after the first end it sees, so a start that does not come from the world (a forged or
+    /// replayed state for a later trial) cannot seat it early.
+    fn next(&self) -> TrialKey {
+        self.last_ended.map_or(TrialKey::new(self.first_run, 1), |last| self.next_after(last))
+    }
+
     /// The trial that comes after `key` in the world's order.
     fn next_after(&self, key: TrialKey) -> TrialKey {
         if key.trial < self.trials {
@@ -147,8 +165,9 @@ impl SeatProtocol {
             (Some((playing, _)), SeatInput::End(_)) if key == playing => Class::EndCurrent,
             (Some((playing, _)), _) if key < playing => Class::Stale,
             (Some(_), _) => Class::Later,
-            // Any trial for a seat that saw none yet; otherwise only the next one.
-            (None, _) if self.last_ended.is_some_and(|last| key != self.next_after(last)) => Class::Later,
+            // The end of any trial tells a seat that saw none where the session is.
+            (None, SeatInput::End(_)) if self.last_ended.is_none() => Class::EndUnplayed,
+            (None, _) if key != self.next() => Class::Later,
             (None, SeatInput::State(s)) if s.key.step == 1 => Class::Begin,
             (None, SeatInput::State(_)) => Class::Stale,
             (None, SeatInput::End(_)) => Class::EndUnplayed,
@@ -219,7 +238,7 @@ mod tests {
 
     #[test]
     fn steps_are_answered_once_in_order_and_trials_follow_each_other() {
-        let mut p = SeatProtocol::new(2, 2);
+        let mut p = SeatProtocol::new((1, 2), 2);
         assert_eq!(kinds(&p.push(state(1, 1, 1))), ["begin 1/1", "answer 1/1/1"]);
         assert!(p.push(state(1, 1, 1)).is_empty(), "a duplicate");
         assert_eq!(kinds(&p.push(state(1, 1, 2))), ["answer 1/1/2"]);
@@ -241,7 +260,7 @@ mod tests {
     fn a_state_for_a_later_trial_does_not_skip_the_next_one() {
         // A peer sends a (well-formed) start of trial 3 during trial 1: trial 2 still comes
         // next, and trial 3 begins only after trial 2 ends.
-        let mut p = SeatProtocol::new(1, 3);
+        let mut p = SeatProtocol::new((1, 1), 3);
         p.push(state(1, 1, 1));
         assert!(p.push(state(1, 3, 1)).is_empty());
         assert_eq!(kinds(&p.push(end(1, 1))), ["end 1/1"]);
@@ -250,20 +269,35 @@ mod tests {
     }
 
     #[test]
-    fn a_late_seat_takes_the_first_start_and_skips_trials_it_missed() {
-        let mut p = SeatProtocol::new(1, 5);
-        assert!(p.push(state(1, 2, 3)).is_empty(), "mid-trial: wait for a start");
+    fn a_late_seat_begins_after_the_first_end_it_sees_and_skips_trials_it_missed() {
+        let mut p = SeatProtocol::new((1, 1), 5);
+        assert!(p.push(state(1, 2, 3)).is_empty(), "mid-trial: wait");
         assert!(p.push(end(1, 2)).is_empty());
         assert!(p.push(end(1, 4)).is_empty(), "not next: waits");
         assert_eq!(kinds(&p.push(state(1, 3, 1))), ["begin 1/3", "answer 1/3/1"]);
         assert_eq!(kinds(&p.push(end(1, 3))), ["end 1/3"]);
         // Trial 4 ended without this seat (its end was waiting); trial 5 may begin.
         assert_eq!(kinds(&p.push(state(1, 5, 1))), ["begin 1/5", "answer 1/5/1"]);
+        assert_eq!(p.ignored, 1, "the state of trial 2 once trial 2 had ended");
+    }
+
+    #[test]
+    fn a_new_seat_is_not_seated_early_by_a_later_trials_start() {
+        // The start of trial 3 (forged, or replayed from a recording) reaches a seat that has
+        // seen nothing before the world's first state: it waits, and trial 1 is played.
+        let mut p = SeatProtocol::new((1, 1), 3);
+        assert!(p.push(state(1, 3, 1)).is_empty());
+        assert_eq!(kinds(&p.push(state(1, 1, 1))), ["begin 1/1", "answer 1/1/1"]);
+        // A seat that comes back between a trial's start and its end waits for the end.
+        let mut back = SeatProtocol::new((1, 1), 3);
+        assert!(back.push(state(1, 2, 1)).is_empty());
+        assert!(back.push(end(1, 2)).is_empty());
+        assert_eq!(kinds(&back.push(state(1, 3, 1))), ["begin 1/3", "answer 1/3/1"]);
     }
 
     #[test]
     fn the_buffer_is_bounded() {
-        let mut p = SeatProtocol::new(1, 2);
+        let mut p = SeatProtocol::new((1, 1), 2);
         p.push(state(1, 1, 1));
         for _ in 0..MAX_PENDING + 10 {
             p.push(state(1, 2, 1));

@@ -202,3 +202,70 @@ impl<'e, D: DrawSource> WorldMachine<'e, D> {
 fn starts(exp: &Experiment) -> Vec<Cell> {
     exp.agents.iter().map(|a| a.start).collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dyad::{SeededDraws, Stream};
+
+    fn exp(trials: usize) -> Experiment {
+        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("config/sim2_leader_red.yaml");
+        let mut exp = crate::config::load(&path).unwrap().experiment;
+        exp.trials = trials;
+        exp
+    }
+
+    fn act(seat: Seat, key: StepKey, mv: Move) -> SeatAction {
+        SeatAction { seat, key, r#move: mv, predicted_other: None }
+    }
+
+    #[test]
+    fn one_action_per_seat_for_the_step_played_then_a_move_and_a_timeout_fails_the_trial() {
+        let exp = exp(2);
+        let (mut world, first) = WorldMachine::new(&exp, (1, 1), SeededDraws::new(3, Stream::World)).unwrap();
+        assert_eq!((first.key.trial, first.key.step), (TrialKey::new(1, 1), 1));
+        assert_eq!(first.cells, starts(&exp));
+        assert_eq!(first.last_moves, [None, None]);
+        let later = StepKey { step: 2, ..first.key };
+        assert_eq!(world.on_action(&act(Seat::White, later, Move::Up)), Err(Rejection::Stale));
+        assert_eq!(world.on_action(&act(Seat::White, first.key, Move::Up)), Ok(()));
+        assert_eq!(world.on_action(&act(Seat::White, first.key, Move::Down)), Err(Rejection::Duplicate));
+        assert_eq!(world.missing(), [Seat::Grey]);
+        assert!(!world.all_answered() && world.advance().is_err());
+        world.on_action(&act(Seat::Grey, first.key, Move::Wait)).unwrap();
+        let WorldOutput::Step(second) = world.advance().unwrap() else { panic!("the trial went on") };
+        assert_eq!(second.key, later);
+        assert_eq!(second.last_moves, [Some(Move::Up), Some(Move::Wait)]);
+        world.on_action(&act(Seat::Grey, later, Move::Wait)).unwrap();
+        let WorldOutput::TrialOver { end, paths, next } = world.time_out().unwrap() else { panic!("the trial ended") };
+        assert_eq!(
+            (end.result, end.steps, end.reason),
+            (TrialResult::Fail, 1, Some(FailReason::Timeout(vec![Seat::White])))
+        );
+        assert_eq!(paths.iter().map(Vec::len).collect::<Vec<_>>(), [2, 2]);
+        let next = next.unwrap();
+        assert_eq!((next.key.trial, next.key.step, next.cells.clone()), (TrialKey::new(1, 2), 1, starts(&exp)));
+    }
+
+    #[test]
+    fn a_trial_lasts_at_most_the_horizon_and_the_session_ends_after_its_last_trial() {
+        let exp = exp(1);
+        let (mut world, mut state) = WorldMachine::new(&exp, (2, 2), SeededDraws::new(3, Stream::World)).unwrap();
+        assert_eq!(state.key.trial, TrialKey::new(2, 1));
+        let end = loop {
+            for &seat in exp.seats() {
+                world.on_action(&act(seat, state.key, Move::Wait)).unwrap();
+            }
+            match world.advance().unwrap() {
+                WorldOutput::Step(s) => state = s,
+                WorldOutput::TrialOver { end, next, .. } => {
+                    assert!(next.is_none(), "one trial of one run");
+                    break end;
+                }
+            }
+        };
+        assert_eq!((end.steps, end.result, end.reason), (exp.horizon(), TrialResult::Fail, None));
+        assert_eq!(world.playing(), None);
+        assert_eq!(world.on_action(&act(Seat::White, state.key, Move::Wait)), Err(Rejection::Finished));
+    }
+}

@@ -4,6 +4,8 @@
   seat --seat white --path UULLD --trials N
                                 take a seat: answer every WorldState with the next move of the
                                 path (then wait), print the outcomes as JSON
+  garbage --seat white          flood agents/action with invalid actions
+  forge                         publish malformed (and one forged) world states during trial 1
 
 Environment: PEER_DOMAIN (DDS domain, default 0). Types are the DDS forms of msg/*.msg
 (`pkg::msg::dds_::Name_`), XCDR1, topics `rt/<name>`, QoS as rclpy's defaults.
@@ -353,16 +355,44 @@ def garbage(dp, args):
     print(json.dumps({"sent": sent}))
 
 
+def forge(dp, args):
+    """Waits for a world state (of trial k), then publishes world states that are not the
+    world's: malformed ones for trials k+1 and k+2 (a cell outside the maze, moves at step 1, a
+    third seat) and one well-formed start of trial k+2, as a confused or hostile peer could.
+    Prints the trial it saw and how many it sent."""
+    reader = DataReader(dp, Topic(dp, "rt/world/state", WorldState, qos=qos()), qos=qos())
+    writer = DataWriter(dp, Topic(dp, "rt/world/state", WorldState, qos=qos()), qos=qos())
+    deadline = time.time() + args.timeout
+    seen = None
+    while seen is None and time.time() < deadline:
+        seen = next(((s.run, s.trial) for s in reader.take(N=10) if isinstance(s, WorldState)), None)
+        time.sleep(0.001)
+    if seen is None:
+        print(json.dumps({"seen": None, "sent": 0}))
+        return
+    run, k = seen
+    forged = [
+        WorldState(stamp=Time(0, 0), run=run, trial=k + 2, step=1, cells=[99, 3], observed_cells=[19, 3], last_moves=[0, 0]),
+        WorldState(stamp=Time(0, 0), run=run, trial=k + 1, step=1, cells=[19, 3], observed_cells=[19, 3], last_moves=[1, 1]),
+        WorldState(stamp=Time(0, 0), run=run, trial=k + 1, step=2, cells=[19, 3, 7], observed_cells=[19, 3, 7], last_moves=[1, 1, 1]),
+        WorldState(stamp=Time(0, 0), run=run, trial=k + 2, step=1, cells=[19, 3], observed_cells=[19, 3], last_moves=[0, 0]),
+    ]
+    for f in forged:
+        writer.write(f)
+    time.sleep(0.5)
+    print(json.dumps({"seen": [run, k], "sent": len(forged)}))
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("mode", choices=["observe", "seat", "garbage"])
+    ap.add_argument("mode", choices=["observe", "seat", "garbage", "forge"])
     ap.add_argument("--trials", type=int, default=0)
     ap.add_argument("--seat", default="white")
     ap.add_argument("--path", default="UULLD")
     ap.add_argument("--timeout", type=float, default=60.0)
     args = ap.parse_args()
     dp = DomainParticipant(int(os.environ.get("PEER_DOMAIN", "0")))
-    {"observe": observe, "seat": seat, "garbage": garbage}[args.mode](dp, args)
+    {"observe": observe, "seat": seat, "garbage": garbage, "forge": forge}[args.mode](dp, args)
     sys.stdout.flush()
 
 
