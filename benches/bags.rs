@@ -2,11 +2,11 @@
 //! cost of one checkpoint (pending messages, summary and footer rewritten), and reading the
 //! bag back into trials.csv (`analyze`). One thread. Run with `cargo bench --bench bags`.
 
-use interactive_inference::bag::{offline::write_runs, read::read_bag, BagWriter};
+use interactive_inference::bag::{read_bag, write_runs, BagWriter};
 use interactive_inference::batch::run_batch;
 use interactive_inference::config;
-use interactive_inference::maze::policies::{planning_library, policy_table};
 use interactive_inference::maze::Seat;
+use interactive_inference::maze::{planning_library, policy_table};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};

@@ -2,7 +2,7 @@
 //! each, with the `trials.csv` rows `simulate` writes (no steps), on ONE thread.
 //! Run with `cargo bench --bench study`; prints seconds per experiment and in total.
 
-use interactive_inference::analysis::metrics::{plan_classes, trial_metrics};
+use interactive_inference::analysis::{plan_classes, trial_metrics};
 use interactive_inference::batch::run_batch;
 use interactive_inference::config;
 use interactive_inference::maze::Seat;

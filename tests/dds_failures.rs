@@ -41,7 +41,7 @@ fn a_killed_agent_becomes_recorded_failures_and_is_seated_again_when_it_returns(
     assert_isolated();
     let domain = 81;
     let out = std::env::temp_dir().join(format!("ii-fail-kill-{}", std::process::id()));
-    let common = vec!["runs:=1".to_string(), "trials:=14".to_string()];
+    let common = ["runs:=1".to_string(), "trials:=14".to_string()];
     let with = |extra: &[&str]| common.iter().cloned().chain(extra.iter().map(|s| s.to_string())).collect::<Vec<_>>();
     let mut nodes = Killer(vec![
         node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=white"])),
@@ -81,7 +81,7 @@ fn a_late_joiner_gets_the_latched_layout_and_the_rest_of_the_run() {
     assert_isolated();
     let domain = 82;
     let python = python();
-    let common = vec!["runs:=1".to_string(), "trials:=20".to_string()];
+    let common = ["runs:=1".to_string(), "trials:=20".to_string()];
     let with = |extra: &[&str]| common.iter().cloned().chain(extra.iter().map(|s| s.to_string())).collect::<Vec<_>>();
     let mut nodes = Killer(vec![
         node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=white"])),

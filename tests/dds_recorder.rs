@@ -15,7 +15,7 @@ fn session(domain: u16, tag: &str, trials: &str, world_extra: &[&str]) -> (Kille
     let dir = std::env::temp_dir().join(format!("ii-rec-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let cfg = root().join("config/sim2_leader_red.yaml");
-    let base = vec!["runs:=1".to_string(), format!("trials:={trials}")];
+    let base = ["runs:=1".to_string(), format!("trials:={trials}")];
     let with = |extra: &[&str]| base.iter().cloned().chain(extra.iter().map(|s| s.to_string())).collect::<Vec<_>>();
     let mut world = with(&["observers:=1"]);
     world.extend(world_extra.iter().map(|s| s.to_string()));

@@ -3,7 +3,7 @@
 //! malformed or out-of-range messages.
 
 use interactive_inference::interface::boundary::{SeatDiagnostics, Session};
-use interactive_inference::interface::msg_def::parse;
+use interactive_inference::interface::parse_msg_definition as parse;
 use interactive_inference::interface::{
     decode, encode, AgentAction, AgentDiagnostics, MazeLayout, RosMessage, Time, TrialOutcome, WorldState,
 };
@@ -119,13 +119,13 @@ fn round_trip<T: RosMessage + PartialEq + std::fmt::Debug>(msg: &T) -> Vec<u8> {
 #[test]
 fn cdr_bytes_equal_those_rosbags_serialises_from_the_msg_text() {
     let (a, b, c, d, e) = samples();
-    let ours = vec![round_trip(&a), round_trip(&b), round_trip(&c), round_trip(&d), round_trip(&e)];
+    let ours = [round_trip(&a), round_trip(&b), round_trip(&c), round_trip(&d), round_trip(&e)];
     let items = serde_json::json!([
-        {"type": <MazeLayout as interactive_inference::interface::std_types::TypeName>::ros_type(), "value": a},
-        {"type": <WorldState as interactive_inference::interface::std_types::TypeName>::ros_type(), "value": b},
-        {"type": <AgentAction as interactive_inference::interface::std_types::TypeName>::ros_type(), "value": c},
-        {"type": <AgentDiagnostics as interactive_inference::interface::std_types::TypeName>::ros_type(), "value": d},
-        {"type": <TrialOutcome as interactive_inference::interface::std_types::TypeName>::ros_type(), "value": e},
+        {"type": <MazeLayout as interactive_inference::interface::TypeName>::ros_type(), "value": a},
+        {"type": <WorldState as interactive_inference::interface::TypeName>::ros_type(), "value": b},
+        {"type": <AgentAction as interactive_inference::interface::TypeName>::ros_type(), "value": c},
+        {"type": <AgentDiagnostics as interactive_inference::interface::TypeName>::ros_type(), "value": d},
+        {"type": <TrialOutcome as interactive_inference::interface::TypeName>::ros_type(), "value": e},
     ]);
     let theirs = rosbags_hex(&items);
     assert_eq!(theirs.len(), 5);
@@ -137,7 +137,7 @@ fn cdr_bytes_equal_those_rosbags_serialises_from_the_msg_text() {
 
 #[test]
 fn standard_types_match_rosbags_jazzy_definitions() {
-    use interactive_inference::interface::std_types::{cell_pose, maze_markers, Header, PoseStamped};
+    use interactive_inference::interface::{cell_pose, maze_markers, Header, PoseStamped};
     let stamp = Time { sec: 5, nanosec: 7 };
     let pose = PoseStamped { header: Header { stamp, frame_id: "maze".into() }, pose: cell_pose(2, 4) };
     let markers = maze_markers(&interactive_inference::maze::Maze::paper(), stamp);

@@ -1,7 +1,7 @@
 //! Property tests of the engine: normalisation, non-negative divergences, G = −(risk +
 //! ambiguity), structured sums equal dense ones, determinism under a seed.
 
-use interactive_inference::dyad::{belief_update, SeededDraws};
+use interactive_inference::dyad::{admissible, update_belief, AgentOutcomeView, SeededDraws};
 use interactive_inference::engine::numeric::kl_divergence;
 use interactive_inference::engine::{decide, DenseLikelihood, Likelihood, PrecisionParams, StepInput, Workspace};
 use interactive_inference::maze::{
@@ -114,11 +114,11 @@ proptest! {
     fn between_trial_beliefs_stay_admissible_and_capped(b in 0.0f64..1.0, x in dist(4), success in 0u8..3, r in 0.0f64..1.0, leader in any::<bool>()) {
         let (role, belief) = if leader { (Role::Leader, vec![0.0, 0.0, b, 1.0 - b]) } else { (Role::Follower, vec![b, 0.0, 0.0, 1.0 - b]) };
         let reached = match success { 0 => None, 1 => Some(Goal::Red), _ => Some(Goal::Blue) };
-        let view = belief_update::AgentOutcomeView { role, goal: Goal::Red, belief: &belief, last_posterior: &x };
-        let e = belief_update::update_belief(&Default::default(), &view, reached, Some(r));
+        let view = AgentOutcomeView { role, goal: Goal::Red, belief: &belief, last_posterior: &x };
+        let e = update_belief(&Default::default(), &view, reached, Some(r));
         prop_assert!((e.iter().sum::<f64>() - 1.0).abs() < 1e-12);
         prop_assert!(e.iter().all(|v| *v <= 0.7 + 1e-12 && *v >= 0.0));
-        let ok = belief_update::admissible(role, Goal::Red);
+        let ok = admissible(role, Goal::Red);
         prop_assert!(e.iter().zip(ok).all(|(v, a)| a || *v == 0.0));
     }
 
@@ -147,15 +147,15 @@ proptest! {
         x1 in dist(21), x2 in dist(4), x3 in dist(21), t in 0usize..9, m in 0.3f64..1.0,
         variant_ix in 0usize..5, leader in any::<bool>(), subset in prop::collection::vec(any::<bool>(), 25),
     ) {
-        use interactive_inference::engine::efe::{evaluate_policies, evaluate_policies_plain};
+        use interactive_inference::engine::{evaluate_policies, evaluate_policies_plain};
         use interactive_inference::engine::EfeTerms;
-        use interactive_inference::maze::{salience::CueOwnSalience, CueKind};
+        use interactive_inference::maze::{CueKind, CueOwnSalience};
         let mut variant = ModelVariant::default();
         match variant_ix {
             1 => variant.a3 = CueKind::Uniform,
             2 => variant.efe = EfeTerms::RiskOnly,
             3 => variant.a3_own_salience = CueOwnSalience::Unsharpened,
-            4 => variant.a2_wrong_mass = interactive_inference::maze::likelihoods::WrongMass::Spread,
+            4 => variant.a2_wrong_mass = interactive_inference::maze::WrongMass::Spread,
             _ => {}
         }
         let role = if leader { Role::Leader } else { Role::Follower };
@@ -175,12 +175,13 @@ proptest! {
 #[test]
 fn every_variant_runs_whole_trials() {
     use interactive_inference::engine::{EfeTerms, LikelihoodConditioning, PolicyFilter, StatePrior};
-    use interactive_inference::maze::{likelihoods::WrongMass, salience::CueOwnSalience, CueKind};
+    use interactive_inference::maze::{CueKind, CueOwnSalience, WrongMass};
     let base = interactive_inference::config::load(
         &std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("config/sim2_leader_red.yaml"),
     )
     .unwrap();
-    let variants: Vec<(&str, Box<dyn Fn(&mut ModelVariant)>)> = vec![
+    type SetVariant = Box<dyn Fn(&mut ModelVariant)>;
+    let variants: Vec<(&str, SetVariant)> = vec![
         ("ln_of_bx", Box::new(|v: &mut ModelVariant| v.state_prior = StatePrior::LnOfBx)),
         (
             "posterior_mean_field",

@@ -119,7 +119,8 @@ fn policy_values_at_trial_1_match_model_md_13_1() {
 #[test]
 fn posteriors_precision_and_p_long_match_model_md_13_1() {
     // (file, agent, [(policy, π)], W, P(long)) to 6 decimals.
-    let cases: [(&str, u8, &[(u16, f64)], f64, f64); 4] = [
+    type Case<'a> = (&'a str, u8, &'a [(u16, f64)], f64, f64);
+    let cases: [Case; 4] = [
         (
             "sim1_leaderless.yaml",
             1,

@@ -9,10 +9,8 @@
 
 mod common;
 
-use interactive_inference::analysis::metrics::{plan_classes, trial_metrics};
-use interactive_inference::analysis::summary::{
-    block_mean, run_summaries, summarize, RunSummary, TrialRow, TrialSummary,
-};
+use interactive_inference::analysis::{block_mean, run_summaries, summarize, RunSummary, TrialRow, TrialSummary};
+use interactive_inference::analysis::{plan_classes, trial_metrics};
 use interactive_inference::batch::run_batch;
 use interactive_inference::config;
 use interactive_inference::maze::Seat;

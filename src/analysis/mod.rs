@@ -3,11 +3,17 @@
 //! leader's signalling sweep ([`policy_values`]), and `trials.csv` rows rebuilt from messages
 //! (a live world's, or a bag's: [`rows`]).
 
-pub mod metrics;
-pub mod policy_values;
-pub mod rows;
-pub mod summary;
+pub(crate) mod metrics;
+pub(crate) mod policy_values;
+pub(crate) mod rows;
+pub(crate) mod summary;
 
+pub use metrics::{
+    metrics_from_views, plan_classes, trial_metrics, AgentMetrics, AgentTrialView, FirstStepView, PathClass,
+    TrialMetrics,
+};
 pub use policy_values::{
     deterministic_goal, first_step, leader_belief, signalling_sweep, FirstStep, SweepRow, SWEEP_GRID,
 };
+pub use rows::{Diagnostics, PlayedTrial};
+pub use summary::{block_mean, percentile, run_summaries, summarize, trimmed, RunSummary, TrialRow, TrialSummary};

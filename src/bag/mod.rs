@@ -3,10 +3,15 @@
 //! rosbag2 requires (`shared/ROS2_INTEROP.md` §5).
 
 mod mcap_file;
-pub mod offline;
-pub mod read;
-pub mod repair;
-pub mod seat_script;
+pub(crate) mod offline;
+pub(crate) mod read;
+pub(crate) mod repair;
+pub(crate) mod seat_script;
+
+pub use offline::{write_runs, SimClock};
+pub use read::{messages_of, read_bag, read_file, read_messages, BagContents, ChannelInfo, RawMessage, RecordedBag};
+pub use repair::{repair, RepairReport};
+pub use seat_script::SeatScript;
 
 use mcap_file::McapFile;
 

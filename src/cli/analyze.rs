@@ -1,5 +1,5 @@
 use anyhow::Context as _;
-use interactive_inference::analysis::summary::{run_summaries, summarize};
+use interactive_inference::analysis::{run_summaries, summarize};
 use interactive_inference::output::{summary_csv, trials_csv};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -14,7 +14,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    let contents = interactive_inference::bag::read::read_bag(&a.bag)?;
+    let contents = interactive_inference::bag::read_bag(&a.bag)?;
     if contents.rejected > 0 {
         log::warn!("{} messages could not be used", contents.rejected);
     }

@@ -69,7 +69,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Analyze(a) => analyze::run(a),
         Command::Replay(a) => replay::run(a),
         Command::Repair { bag } => {
-            use interactive_inference::bag::repair::{repair, RepairReport};
+            use interactive_inference::bag::{repair, RepairReport};
             match repair(&bag)? {
                 RepairReport::AlreadyComplete { messages } => {
                     println!("{}: complete, {messages} messages; nothing to do", bag.display())

@@ -1,7 +1,7 @@
 use anyhow::Context as _;
-use interactive_inference::analysis::{first_step, signalling_sweep, SWEEP_GRID};
+use interactive_inference::analysis::{first_step, signalling_sweep, FirstStep, SweepRow, SWEEP_GRID};
 use interactive_inference::config;
-use interactive_inference::maze::{Goal, Seat};
+use interactive_inference::maze::{Goal, PlanClass, Seat};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -36,42 +36,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         n => anyhow::bail!("--agent {n}: expected 1 (white) or 2 (grey)"),
     };
     if a.sweep {
-        let rows = signalling_sweep(exp, seat, &SWEEP_GRID)?;
-        if a.csv {
-            println!("a,entropy_bits,softmax_long,posterior_long,best_long_g,best_short_g,best_plan,precision");
-        } else {
-            println!(
-                "{:>5} {:>8} {:>12} {:>10} {:>12} {:>12} {:>5} {:>8}",
-                "a", "H(bits)", "softmax_long", "P(long)", "best_long_G", "best_short_G", "best", "W"
-            );
-        }
-        for r in rows {
-            if a.csv {
-                println!(
-                    "{},{},{},{},{},{},{},{}",
-                    r.a,
-                    r.entropy_bits,
-                    r.softmax_long,
-                    r.posterior_long,
-                    r.best_long_g,
-                    r.best_short_g,
-                    r.best_plan,
-                    r.precision
-                );
-            } else {
-                println!(
-                    "{:>5} {:>8.3} {:>12.5} {:>10.4} {:>12.3} {:>12.3} {:>5} {:>8.4}",
-                    r.a,
-                    r.entropy_bits,
-                    r.softmax_long,
-                    r.posterior_long,
-                    r.best_long_g,
-                    r.best_short_g,
-                    r.best_plan,
-                    r.precision
-                );
-            }
-        }
+        print_sweep(&signalling_sweep(exp, seat, &SWEEP_GRID)?, a.csv);
         return Ok(ExitCode::SUCCESS);
     }
     let belief = match a.belief {
@@ -93,10 +58,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         Some(g) => anyhow::bail!("--goal {g}: expected red or blue"),
     };
     let fs = first_step(exp, seat, belief, goal).context("building the model")?;
-    let d = &fs.decision;
-    if a.csv {
-        println!("policy,class,g,risk,ambiguity,pi");
-    } else {
+    if !a.csv {
         println!(
             "{} agent ({}), goal {}, belief {:?}, trial 1 step 1 ({})",
             seat.name(),
@@ -105,11 +67,61 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             fs.belief,
             cfg.file.display()
         );
+    }
+    print_policy_values(&fs, a.csv);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The leader's signalling sweep as a table or CSV.
+fn print_sweep(rows: &[SweepRow], csv: bool) {
+    if csv {
+        println!("a,entropy_bits,softmax_long,posterior_long,best_long_g,best_short_g,best_plan,precision");
+    } else {
+        println!(
+            "{:>5} {:>8} {:>12} {:>10} {:>12} {:>12} {:>5} {:>8}",
+            "a", "H(bits)", "softmax_long", "P(long)", "best_long_G", "best_short_G", "best", "W"
+        );
+    }
+    for r in rows {
+        if csv {
+            println!(
+                "{},{},{},{},{},{},{},{}",
+                r.a,
+                r.entropy_bits,
+                r.softmax_long,
+                r.posterior_long,
+                r.best_long_g,
+                r.best_short_g,
+                r.best_plan,
+                r.precision
+            );
+        } else {
+            println!(
+                "{:>5} {:>8.3} {:>12.5} {:>10.4} {:>12.3} {:>12.3} {:>5} {:>8.4}",
+                r.a,
+                r.entropy_bits,
+                r.softmax_long,
+                r.posterior_long,
+                r.best_long_g,
+                r.best_short_g,
+                r.best_plan,
+                r.precision
+            );
+        }
+    }
+}
+
+/// Every allowed plan's value and posterior at trial 1, step 1, as a table or CSV.
+fn print_policy_values(fs: &FirstStep, csv: bool) {
+    let d = &fs.decision;
+    if csv {
+        println!("policy,class,g,risk,ambiguity,pi");
+    } else {
         println!("{:>6} {:>16} {:>12} {:>12} {:>12} {:>10}", "policy", "class", "G", "risk", "ambiguity", "pi");
     }
     for (i, &k) in d.allowed.iter().enumerate() {
         let v = d.values[i];
-        if a.csv {
+        if csv {
             println!("{},{:?},{},{},{},{}", fs.plan_ids[k], fs.classes[k], v.g, v.risk, v.ambiguity, d.pi[i]);
         } else {
             println!(
@@ -123,15 +135,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             );
         }
     }
-    if !a.csv {
-        let p_long: f64 = d
-            .allowed
-            .iter()
-            .zip(&d.pi)
-            .filter(|(&k, _)| fs.classes[k] == interactive_inference::maze::PlanClass::Long)
-            .map(|(_, p)| p)
-            .sum();
+    if !csv {
+        let p_long: f64 =
+            d.allowed.iter().zip(&d.pi).filter(|(&k, _)| fs.classes[k] == PlanClass::Long).map(|(_, p)| p).sum();
         println!("precision W = {:.6}   P(long) = {:.6}", d.precision, p_long);
     }
-    Ok(ExitCode::SUCCESS)
 }

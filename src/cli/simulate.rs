@@ -1,12 +1,12 @@
 use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
-use interactive_inference::analysis::metrics::{plan_classes, trial_metrics};
 use interactive_inference::analysis::{first_step, signalling_sweep, SWEEP_GRID};
+use interactive_inference::analysis::{plan_classes, trial_metrics};
 use interactive_inference::batch::run_batch;
 use interactive_inference::config::{ExperimentConfig, ParamTree};
 use interactive_inference::dyad::{Experiment, TrialRecord};
 use interactive_inference::engine::PolicyFilter;
-use interactive_inference::maze::policies::{planning_library, policy_table};
+use interactive_inference::maze::{planning_library, policy_table};
 use interactive_inference::maze::{Role, Seat};
 use interactive_inference::output::provenance::Provenance;
 use interactive_inference::output::{steps_jsonl, trials_csv};
@@ -56,7 +56,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if let Some(dir) = &a.bag {
         let custom = Provenance::of(&cfg).bag_custom_data(None).context("config to YAML")?;
         let mut bag = interactive_inference::bag::BagWriter::create(dir, custom)?;
-        interactive_inference::bag::offline::write_runs(&mut bag, &cfg, &batch.records, &batch.plan_ids)?;
+        interactive_inference::bag::write_runs(&mut bag, &cfg, &batch.records, &batch.plan_ids)?;
         bag.finish()?;
         log::info!("bag written to {}", dir.display());
     }

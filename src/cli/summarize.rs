@@ -1,5 +1,5 @@
 use anyhow::Context as _;
-use interactive_inference::analysis::summary::{run_summaries, summarize};
+use interactive_inference::analysis::{run_summaries, summarize};
 use interactive_inference::output::{summary_csv, trials_csv};
 use std::path::Path;
 use std::process::ExitCode;

@@ -10,18 +10,18 @@
 //!
 //! The file and the command line's overrides (`-p name:=value`, `simulate --trials`) are merged
 //! into one parameter tree ([`ParamTree`]) before anything is parsed. A node takes its own
-//! parameters out of it ([`node_params`]); the rest is parsed once into [`raw::RawParams`] and
+//! parameters out of it ([`NodeParams`]); the rest is parsed once into [`RawParams`] and
 //! validated into an [`Experiment`] that carries the run plan (seed, runs). Unknown keys,
 //! values of the wrong type and values out of range are errors that name the dotted key, the
 //! value and where it came from (the file, or the command-line argument).
 
-pub mod node_params;
-pub mod raw;
+pub(crate) mod node_params;
+pub(crate) mod raw;
 mod tree;
 mod validate;
 
 pub use node_params::{AgentParams, NodeParams, Partner, RecorderParams, WorldParams};
-pub use raw::RawParams;
+pub use raw::{RawAgent, RawChanges, RawMaze, RawParams};
 pub use tree::{ParamSource, ParamTree};
 pub use validate::{validate, validate_file};
 

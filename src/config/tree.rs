@@ -56,7 +56,7 @@ impl ParamTree {
             ));
         };
         if sections.len() != 1 {
-            let keys: Vec<String> = sections.keys().map(|k| key_text(k)).collect();
+            let keys: Vec<String> = sections.keys().map(key_text).collect();
             return Err(parse_err(format!(
                 "expected exactly one node section (e.g. `/**:`) holding `ros__parameters`, found {keys:?}"
             )));

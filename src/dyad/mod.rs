@@ -1,18 +1,21 @@
-//! The dyad's agents and world (MODEL.md §7-10): one agent within a trial
-//! ([`agent_runtime`]) and across trials ([`agent_session`], with the between-trial update of
-//! [`belief_update`]), the world's positions ([`world`]), the experiment ([`experiment`]), what a
-//! run records ([`records`]) and where every random draw comes from ([`draws`]). The
-//! lock-step that composes them is in `protocol`.
+//! The dyad's agents and world (MODEL.md §7-10): one agent within a trial (`agent_runtime`)
+//! and across trials (`agent_session`, with the between-trial update of `belief_update`), the
+//! world's positions (`world`), the experiment (`experiment`), what a run records (`records`)
+//! and where every random draw comes from (`draws`). The lock-step that composes them is in
+//! `protocol`.
 
-pub mod agent_runtime;
-pub mod agent_session;
-pub mod belief_update;
-pub mod draws;
-pub mod experiment;
-pub mod records;
-pub mod world;
+pub(crate) mod agent_runtime;
+pub(crate) mod agent_session;
+pub(crate) mod belief_update;
+pub(crate) mod draws;
+pub(crate) mod experiment;
+pub(crate) mod records;
+pub(crate) mod world;
 
-pub use belief_update::BetweenTrialParams;
-pub use draws::{DrawSource, SeededDraws, Stream};
+pub use agent_runtime::{AgentRuntime, PartnerView};
+pub use agent_session::{is_rebuild_trial, AgentSession};
+pub use belief_update::{admissible, initial_belief, update_belief, AgentOutcomeView, BetweenTrialParams};
+pub use draws::{categorical, stream, DrawSource, SeededDraws, Stream};
 pub use experiment::{AgentSetup, ChangeOfMind, Experiment, NewBelief};
 pub use records::{AgentTrial, StepRecord, TrialPlay, TrialRecord, TrialResult};
+pub use world::World;

@@ -6,13 +6,20 @@
 //! No DDS here: the nodes wire these types to topics.
 
 pub mod boundary;
-pub mod cdr;
+pub(crate) mod cdr;
 pub mod from_core;
-pub mod msg_def;
-pub mod msgs;
-pub mod schema;
-pub mod std_types;
+pub(crate) mod msg_def;
+pub(crate) mod msgs;
+pub(crate) mod schema;
+pub(crate) mod std_types;
 pub mod topics;
 
-pub use cdr::{decode, encode};
-pub use msgs::{AgentAction, AgentDiagnostics, MazeLayout, RosMessage, Time, TrialOutcome, WorldState};
+pub use cdr::{decode, encode, CDR_LE_HEADER};
+pub use msg_def::{parse as parse_msg_definition, MsgDefinition, MsgField};
+pub use msgs::{AgentAction, AgentDiagnostics, MazeLayout, RosMessage, Time, TrialOutcome, WorldState, PACKAGE};
+pub use schema::MessageSchema;
+pub use std_types::{
+    agent_pose, cell_pose, maze_markers, ColorRGBA, CompressedImage, Header, Marker, MarkerArray, MeshFile, Point,
+    Pose, PoseStamped, Quaternion, StdString, TypeName, UVCoordinate, MAZE_FRAME,
+};
+pub use topics::{Topic, TopicQos, Typed};

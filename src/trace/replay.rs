@@ -31,14 +31,14 @@ pub struct QuantityDiff {
 
 /// The result of a replay.
 #[derive(Debug, Clone, Default)]
-pub struct ReplayReport {
+pub struct TraceReport {
     /// Per quantity name.
     pub quantities: BTreeMap<String, QuantityDiff>,
     /// A replay that could not continue (e.g. the trial ran longer than recorded).
     pub aborted: Option<String>,
 }
 
-impl ReplayReport {
+impl TraceReport {
     /// No failure and not aborted.
     pub fn passed(&self) -> bool {
         self.aborted.is_none() && self.quantities.values().all(|q| q.failures == 0)
@@ -182,8 +182,8 @@ impl DrawSource for ForcedDraws<'_> {
 }
 
 /// Replays `trace` with its draws forced and compares every recorded quantity.
-pub fn replay(trace: &Trace) -> ReplayReport {
-    let mut report = ReplayReport::default();
+pub fn replay(trace: &Trace) -> TraceReport {
+    let mut report = TraceReport::default();
     let exp = match experiment_from_trace(trace) {
         Ok(e) => e,
         Err(e) => {
@@ -211,7 +211,7 @@ pub fn replay(trace: &Trace) -> ReplayReport {
     report
 }
 
-fn compare_trial(report: &mut ReplayReport, ours: &TrialRecord, theirs: &TraceTrial) {
+fn compare_trial(report: &mut TraceReport, ours: &TrialRecord, theirs: &TraceTrial) {
     let n = theirs.trial;
     let at = || format!("trial {n}");
     report.discrete("rebuild", &at, &ours.rebuild, &theirs.rebuild);
@@ -226,7 +226,7 @@ fn compare_trial(report: &mut ReplayReport, ours: &TrialRecord, theirs: &TraceTr
     }
 }
 
-fn compare_agent(report: &mut ReplayReport, ours: &TrialRecord, i: usize, ta: &TraceAgent, n: usize) {
+fn compare_agent(report: &mut TraceReport, ours: &TrialRecord, i: usize, ta: &TraceAgent, n: usize) {
     let oa = &ours.agents[i];
     let who = if i == 0 { "white" } else { "grey" };
     let at = || format!("trial {n} {who}");
@@ -272,7 +272,7 @@ fn compare_agent(report: &mut ReplayReport, ours: &TrialRecord, i: usize, ta: &T
     }
 }
 
-fn compare_step(report: &mut ReplayReport, s: &crate::dyad::StepRecord, ts: &TraceStep, at: &dyn Fn() -> String) {
+fn compare_step(report: &mut TraceReport, s: &crate::dyad::StepRecord, ts: &TraceStep, at: &dyn Fn() -> String) {
     let plus1 = |v: Option<usize>| v.map(|x| x + 1);
     report.discrete("s", at, &s.state.map(|x| x + 1), &ts.s);
     if ts.t > 1 {
