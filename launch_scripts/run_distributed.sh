@@ -23,7 +23,14 @@ if [ -n "$bag" ]; then
 fi
 "$bin/agent_node" --ros-args --params-file "$config" -p seat:=white "${observers[@]}" "$@" & pids+=($!)
 "$bin/agent_node" --ros-args --params-file "$config" -p seat:=grey "${observers[@]}" "$@" & pids+=($!)
-"$bin/world_node" --ros-args --params-file "$config" -p out:="$out" "${observers[@]}" "$@"
-wait "${pids[@]}"
+status=0
+"$bin/world_node" --ros-args --params-file "$config" -p out:="$out" "${observers[@]}" "$@" || status=$?
+for pid in "${pids[@]}"; do
+  wait "$pid" || status=$?
+done
+if [ "$status" != 0 ]; then
+  echo "run_distributed: a node failed (exit status $status); see its error above" >&2
+  exit "$status"
+fi
 echo "trials: $out/trials.csv, timing: $out/timing.txt${bag:+, bag: $bag}"
 ' run_distributed "$config" "$out" "$bin" "${BAG:-}" "$@"

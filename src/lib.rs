@@ -7,35 +7,39 @@
 //!
 //! ## Layers
 //!
+//! Pure core, thin edges: every layer uses only those above it in this table, and only the
+//! last three do I/O. `ARCHITECTURE.md` draws the same map.
+//!
 //! | layer | modules | I/O |
 //! |---|---|---|
 //! | generic engine | [`engine`] (with [`engine::numeric`]) | none |
 //! | joint maze model | [`maze`] | none |
-//! | dyad protocol and runs | [`dyad`], [`batch`] | none (threads only) |
-//! | analyses | [`metrics`], [`summary`], [`analysis`] | none |
-//! | edges | [`config`], [`output`], [`trace`], [`plot`], the CLI binary | files |
-//! | ROS 2 interface (messages, CDR, validation; no DDS) | [`interface`], [`ros_args`] | none |
-//! | rosbag2 bags (MCAP + metadata.yaml; recorded-participant scripts) | [`bag`] | files |
+//! | the dyad's agents, world, experiment, draws and records | [`dyad`] | none |
+//! | the lock-step protocol: world and seat machines, the offline driver | [`protocol`], [`batch`] | none (threads only) |
+//! | analyses: metrics, summaries, first-step analyses, rows from messages | [`analysis`] | none |
+//! | ROS 2 interface: messages, CDR, the wire boundary, the topic registry (no DDS) | [`interface`], [`ros_args`] | none |
+//! | edges: configs and parameters, outputs, golden traces, figures, bags, the CLI binary | [`config`], [`output`], [`trace`], [`plot`], [`bag`] | files |
 //! | ROS 2 nodes over DDS (ros2-client, smol): world, agent, recorder, replay | [`nodes`], `src/bin/` | DDS |
 //!
 //! ## Where the paper's equations live
 //!
 //! | paper | MODEL.md | code |
 //! |---|---|---|
-//! | Eq. 1-2, generative model `P(o, s, π, γ)` with `A`, `B`, `C`, `D` | §2, §4-5 | [`engine::GenerativeModel`], [`maze::model::build_agent_model`] |
-//! | `A` (likelihood per modality) | §4 | [`engine::Likelihood`]; maze: [`maze::likelihoods`] (A1 own position, A2 other's position, A3 joint-goal cue, A4 outcome) |
+//! | Eq. 1-2, generative model `P(o, s, π, γ)` with `A`, `B`, `C`, `D` | §2, §4-5 | [`engine::GenerativeModel`], [`maze::build_agent_model`] |
+//! | `A` (likelihood per modality) | §4 | [`engine::Likelihood`]; maze: [`maze::OwnPosition`] (A1), [`maze::OtherPosition`] (A2), [`maze::JointGoalCue`] (A3), [`maze::TaskOutcome`] (A4) |
 //! | `B` (transitions per factor) | §5.1 | [`engine::Transition`], [`engine::MoveTransition`] |
-//! | `C`, `D` | §5.2-5.3 | [`maze::model::ln_preferences`], [`maze::model::prior_from`] |
-//! | Eq. 3a, state estimation | §7.2(a) | [`engine::decide::estimate_states`] |
-//! | Eq. 4, expected free energy (risk + ambiguity) | §7.2(b) | [`engine::efe::evaluate_policies`] (and the direct transcription [`engine::efe::evaluate_policies_plain`]) |
-//! | Eq. 3b-3c, policy posterior and precision | §7.2(c) | [`engine::decide::precision_iterations`] |
+//! | `C`, `D` | §5.2-5.3 | [`maze::ln_preferences`], [`maze::prior_from`] |
+//! | Eq. 3a, state estimation | §7.2(a) | [`engine::estimate_states`] |
+//! | Eq. 4, expected free energy (risk + ambiguity) | §7.2(b) | [`engine::evaluate_policies`] (and the direct transcription [`engine::evaluate_policies_plain`]) |
+//! | Eq. 3b-3c, policy posterior and precision | §7.2(c) | [`engine::precision_iterations`] |
 //! | action selection | §7.2(d) | [`engine::Decision`] (`action_marginal`), [`dyad::DrawSource::action`] |
-//! | Eq. 5, salience map and its belief attenuation | §3 | [`maze::salience`] |
-//! | message exchange (Fig. S8) | §8 | [`dyad::trial`] |
-//! | trials, rebuilds, goal sampling | §9 | [`dyad::run`] |
-//! | volatility factor (0.7 cap) | §10 | [`dyad::belief_update`] |
-//! | figures' metrics (success, strategy, KL, beliefs) | §12 | [`metrics`], [`summary`] |
-//! | one agent's side / the world of the lock-step (distributed) | §8 | [`dyad::agent_runtime`], [`dyad::agent_session`], [`dyad::world`] |
+//! | Eq. 5, salience map and its belief attenuation | §3 | [`maze::SalienceTables`] |
+//! | one agent within a trial: observe, exchange, act | §7.2, §8 | [`dyad::AgentRuntime`] |
+//! | message exchange and the lock-step (Fig. S8) | §8 | [`protocol::WorldMachine`], [`protocol::SeatProtocol`], [`protocol::AgentSeat`] |
+//! | trials, rebuilds, goal sampling | §9 | [`dyad::AgentSession`], [`protocol::run_trials`] |
+//! | volatility factor (0.7 cap) | §10 | [`dyad::update_belief`] |
+//! | who draws what (the random streams) | §11.3 | [`dyad::Stream`], [`dyad::SeededDraws`] |
+//! | figures' metrics (success, strategy, KL, beliefs) | §12 | [`analysis::trial_metrics`], [`analysis::summarize`] |
 //!
 //! ## Example: the Sim 2 leader's first decision (Fig. S5)
 //!
@@ -64,8 +68,10 @@
 //! ```
 //!
 //! Every random draw goes through a [`dyad::DrawSource`]: [`dyad::SeededDraws`] (ChaCha20,
-//! one stream per run) for simulations, or the recorded draws of a golden trace
+//! one stream per owner and run) for simulations, or the recorded draws of a golden trace
 //! ([`trace::replay()`]).
+
+#![warn(clippy::too_many_lines)]
 
 pub mod analysis;
 pub mod bag;

@@ -1,6 +1,8 @@
 //! `interactive_inference`: the research CLI. Each subcommand only wires files and arguments
 //! to the library; see `interactive_inference --help`.
 
+#![warn(clippy::too_many_lines)]
+
 mod cli;
 
 use clap::Parser;

@@ -1,7 +1,8 @@
-//! Analyses of played trials, all pure: the per-trial metrics of MODEL.md §12 ([`metrics`]), the
-//! per-trial series across runs ([`summary`]), the deterministic trial-1 policy values and the
-//! leader's signalling sweep ([`policy_values`]), and `trials.csv` rows rebuilt from messages
-//! (a live world's, or a bag's: [`rows`]).
+//! Analyses of played trials, all pure: the per-trial metrics of MODEL.md §12 (`metrics`:
+//! [`trial_metrics`]), the per-trial series across runs (`summary`: [`summarize`]), the
+//! deterministic trial-1 policy values and the leader's signalling sweep (`policy_values`:
+//! [`first_step`], [`signalling_sweep`]), and `trials.csv` rows rebuilt from messages, a live
+//! world's or a bag's (`rows`: [`Diagnostics`]).
 
 pub(crate) mod metrics;
 pub(crate) mod policy_values;

@@ -82,6 +82,27 @@ pub struct SweepRow {
     pub precision: f64,
 }
 
+impl SweepRow {
+    /// The CSV header of [`SweepRow::csv_line`].
+    pub const CSV_HEADER: &'static str =
+        "a,entropy_bits,softmax_long,posterior_long,best_long_g,best_short_g,best_plan,precision";
+
+    /// The row as CSV (shortest round-trip floats).
+    pub fn csv_line(&self) -> String {
+        format!(
+            "{},{},{},{},{},{},{},{}",
+            self.a,
+            self.entropy_bits,
+            self.softmax_long,
+            self.posterior_long,
+            self.best_long_g,
+            self.best_short_g,
+            self.best_plan,
+            self.precision
+        )
+    }
+}
+
 /// The default belief grid of MODEL.md §13.2.
 pub const SWEEP_GRID: [f64; 14] = [0.9, 0.8, 0.7, 0.6, 0.5, 0.45, 0.4, 0.35, 0.3, 0.25, 0.2, 0.15, 0.1, 0.05];
 

@@ -42,12 +42,34 @@ pub fn write_runs(
     bag.write(&Topic::Layout.absolute(), t, &from_core::layout(exp, stamp))?;
     bag.write(&Topic::Markers.absolute(), t, &maze_markers(&exp.maze, stamp))?;
     bag.write(&Topic::Parameters.absolute(), t, &from_core::parameters(cfg))?;
+    let names = Names::of(exp);
     for (run, records) in runs {
         for rec in records {
-            write_trial(bag, exp, (*run, rec), ids, &mut clock)?;
+            write_trial(bag, exp, (*run, rec), ids, (&names, &mut clock))?;
         }
     }
     Ok(())
+}
+
+/// The recorded names of a trial's topics, made once.
+struct Names {
+    state: String,
+    action: String,
+    outcome: String,
+    poses: Vec<String>,
+    diagnostics: Vec<String>,
+}
+
+impl Names {
+    fn of(exp: &Experiment) -> Self {
+        Self {
+            state: Topic::State.absolute(),
+            action: Topic::Action.absolute(),
+            outcome: Topic::Outcome.absolute(),
+            poses: exp.seats().iter().map(|&s| Topic::Pose(s).absolute()).collect(),
+            diagnostics: exp.seats().iter().map(|&s| Topic::Diagnostics(s).absolute()).collect(),
+        }
+    }
 }
 
 fn write_trial(
@@ -55,28 +77,28 @@ fn write_trial(
     exp: &Experiment,
     (run, rec): (usize, &TrialRecord),
     ids: &[Vec<u16>],
-    clock: &mut SimClock,
+    (names, clock): (&Names, &mut SimClock),
 ) -> Result<(), BagError> {
     let steps = rec.play.steps.iter().map(Vec::len).min().unwrap_or(0);
     for step in 0..steps {
         let (t, stamp) = clock.tick(10_000_000);
         let state = from_core::step_state(run, rec, step);
-        bag.write(&Topic::State.absolute(), t, &boundary::world_state(&state, stamp))?;
-        for (&seat, &cell) in exp.seats().iter().zip(&state.cells) {
+        bag.write(&names.state, t, &boundary::world_state(&state, stamp))?;
+        for (name, &cell) in names.poses.iter().zip(&state.cells) {
             let (t, stamp) = clock.tick(1_000);
-            bag.write(&Topic::Pose(seat).absolute(), t, &agent_pose(&exp.maze.grid, cell, stamp))?;
+            bag.write(name, t, &agent_pose(&exp.maze.grid, cell, stamp))?;
         }
         for (i, &seat) in exp.seats().iter().enumerate() {
             let s = &rec.play.steps[i][step];
             let (t, stamp) = clock.tick(1_000);
             let action = from_core::seat_action(seat, state.key, s);
-            bag.write(&Topic::Action.absolute(), t, &boundary::action(&action, stamp))?;
+            bag.write(&names.action, t, &boundary::action(&action, stamp))?;
             let agent = &rec.agents[i];
             let prior = (agent.goal, agent.prior_belief.as_slice());
             let diag = from_core::diagnostics(seat, state.key, prior, s, &ids[i], stamp);
-            bag.write(&Topic::Diagnostics(seat).absolute(), t, &diag)?;
+            bag.write(&names.diagnostics[i], t, &diag)?;
         }
     }
     let (t, stamp) = clock.tick(10_000_000);
-    bag.write(&Topic::Outcome.absolute(), t, &boundary::outcome(&from_core::trial_end(run, rec), stamp))
+    bag.write(&names.outcome, t, &boundary::outcome(&from_core::trial_end(run, rec), stamp))
 }

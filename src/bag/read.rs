@@ -7,7 +7,7 @@ use crate::config;
 use crate::dyad::Experiment;
 use crate::interface::boundary::{SeatDiagnostics, Session};
 use crate::interface::std_types::StdString;
-use crate::interface::topics::Topic;
+use crate::interface::topics::{Topic, TopicIndex};
 use crate::interface::{decode, AgentDiagnostics, TrialOutcome, WorldState};
 use crate::maze::{Cell, Seat};
 use crate::protocol::{StepState, TrialEnd, TrialKey};
@@ -175,8 +175,9 @@ pub fn read_bag(dir: &Path) -> Result<BagContents, BagError> {
     let mut paths: BTreeMap<TrialKey, Vec<Vec<Cell>>> = BTreeMap::new();
     let mut played = Vec::new();
     let mut rejected = usize::from(truncated);
+    let mut topics = TopicIndex::new(experiment.seats());
     for m in &messages {
-        let accepted = match Topic::from_recorded(m.topic(), experiment.seats()) {
+        let accepted = match topics.get(m.topic()) {
             Some(Topic::State) => checked::<WorldState, StepState>(m, &session).map(|s| {
                 let p = paths.entry(s.key.trial).or_insert_with(|| vec![Vec::new(); s.cells.len()]);
                 p.iter_mut().zip(&s.cells).for_each(|(p, &c)| p.push(c));

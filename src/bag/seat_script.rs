@@ -4,7 +4,7 @@
 
 use super::read::RawMessage;
 use crate::interface::boundary::Session;
-use crate::interface::topics::Topic;
+use crate::interface::topics::{Topic, TopicIndex};
 use crate::interface::{decode, AgentAction, WorldState};
 use crate::maze::{Move, Seat};
 use crate::protocol::{SeatAction, StepKey, StepState};
@@ -37,7 +37,9 @@ impl SeatScript {
     /// exists (a trial's last step), the first valid action counts, as in the world.
     pub fn from_messages(messages: &[RawMessage], seat: Seat, session: &Session<'_>) -> Self {
         let mut script = Self { seat, actions: BTreeMap::new(), rejected: 0, corrected: 0 };
-        for m in messages.iter().filter(|m| Topic::from_recorded(m.topic(), session.seats()) == Some(Topic::Action)) {
+        let mut topics = TopicIndex::new(session.seats());
+        let mut on = |m: &RawMessage, topic: Topic| topics.get(m.topic()) == Some(topic);
+        for m in messages.iter().filter(|m| on(m, Topic::Action)) {
             let Ok(wire) = decode::<AgentAction>(&m.data) else {
                 script.rejected += 1;
                 continue;
@@ -58,7 +60,7 @@ impl SeatScript {
                 Entry::Occupied(_) => {} // the same action twice
             }
         }
-        for m in messages.iter().filter(|m| Topic::from_recorded(m.topic(), session.seats()) == Some(Topic::State)) {
+        for m in messages.iter().filter(|m| on(m, Topic::State)) {
             let Some(st) = decode::<WorldState>(&m.data).ok().and_then(|s| StepState::try_from((&s, session)).ok())
             else {
                 continue;

@@ -75,7 +75,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
 /// The leader's signalling sweep as a table or CSV.
 fn print_sweep(rows: &[SweepRow], csv: bool) {
     if csv {
-        println!("a,entropy_bits,softmax_long,posterior_long,best_long_g,best_short_g,best_plan,precision");
+        println!("{}", SweepRow::CSV_HEADER);
     } else {
         println!(
             "{:>5} {:>8} {:>12} {:>10} {:>12} {:>12} {:>5} {:>8}",
@@ -84,17 +84,7 @@ fn print_sweep(rows: &[SweepRow], csv: bool) {
     }
     for r in rows {
         if csv {
-            println!(
-                "{},{},{},{},{},{},{},{}",
-                r.a,
-                r.entropy_bits,
-                r.softmax_long,
-                r.posterior_long,
-                r.best_long_g,
-                r.best_short_g,
-                r.best_plan,
-                r.precision
-            );
+            println!("{}", r.csv_line());
         } else {
             println!(
                 "{:>5} {:>8.3} {:>12.5} {:>10.4} {:>12.3} {:>12.3} {:>5} {:>8.4}",

@@ -1,6 +1,6 @@
 use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
-use interactive_inference::analysis::{first_step, signalling_sweep, SWEEP_GRID};
+use interactive_inference::analysis::{first_step, signalling_sweep, SweepRow, SWEEP_GRID};
 use interactive_inference::analysis::{plan_classes, trial_metrics};
 use interactive_inference::batch::run_batch;
 use interactive_inference::config::{ExperimentConfig, ParamTree};
@@ -181,21 +181,9 @@ fn first_step_csv(exp: &interactive_inference::dyad::Experiment) -> anyhow::Resu
 
 /// The leader's signalling sweep (MODEL.md §13.2, Fig. 7B).
 fn sweep_csv(exp: &interactive_inference::dyad::Experiment, seat: Seat) -> anyhow::Result<String> {
-    let mut s =
-        String::from("a,entropy_bits,softmax_long,posterior_long,best_long_g,best_short_g,best_plan,precision\n");
+    let mut s = format!("{}\n", SweepRow::CSV_HEADER);
     for r in signalling_sweep(exp, seat, &SWEEP_GRID)? {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{}",
-            r.a,
-            r.entropy_bits,
-            r.softmax_long,
-            r.posterior_long,
-            r.best_long_g,
-            r.best_short_g,
-            r.best_plan,
-            r.precision
-        );
+        let _ = writeln!(s, "{}", r.csv_line());
     }
     Ok(s)
 }

@@ -87,12 +87,22 @@ pub struct NodeConfig<P> {
     pub experiment: ExperimentConfig,
 }
 
+/// Every node's own parameter names. A parameter file or a launch line shared by the nodes may
+/// set any of them: each node reads its own and leaves the others', as ROS 2 nodes ignore
+/// parameters they do not declare. Any other name is an experiment key, checked as such.
+const NODE_PARAMETERS: [&[&str]; 3] = [WorldParams::NAMES, AgentParams::NAMES, RecorderParams::NAMES];
+
 impl<P: NodeParams> NodeConfig<P> {
     /// Merges the parameter file and the `-p` overrides of `args`, takes the node's parameters
-    /// out and parses the experiment from the rest.
+    /// out, sets other nodes' parameters aside and parses the experiment from the rest.
     pub fn from_ros_args(args: &RosArgs) -> Result<Self, ConfigError> {
         let mut tree = ParamTree::from_ros_args(args)?;
         let params = P::take(&mut tree)?;
+        for name in NODE_PARAMETERS.iter().flat_map(|names| names.iter()).filter(|n| !P::NAMES.contains(n)) {
+            if let Some((_, origin)) = tree.take(name) {
+                log::debug!("{origin}: `{name}` is another node's parameter; not used here");
+            }
+        }
         Ok(Self { params, experiment: tree.experiment()? })
     }
 }
@@ -143,8 +153,12 @@ mod tests {
         .unwrap();
         let cfg = NodeConfig::<AgentParams>::from_ros_args(&args).unwrap();
         assert_eq!((cfg.params.seat, cfg.experiment.experiment.trials), (crate::maze::Seat::Grey, 3));
-        // The world does not declare `seat`: for it, the name is an unknown experiment key.
-        let e = NodeConfig::<WorldParams>::from_ros_args(&args).unwrap_err().to_string();
-        assert!(e.contains("command line `-p seat:=grey`") && e.contains("seat"), "{e}");
+        // The world leaves the agent's `seat`; a name no node declares is an experiment key.
+        let world = NodeConfig::<WorldParams>::from_ros_args(&args).unwrap();
+        assert_eq!(world.experiment.experiment.trials, 3);
+        let mut typo = args.clone();
+        typo.params.push(("step_periodd".into(), "0.5".into()));
+        let e = NodeConfig::<WorldParams>::from_ros_args(&typo).unwrap_err().to_string();
+        assert!(e.contains("command line `-p step_periodd:=0.5`") && e.contains("step_periodd"), "{e}");
     }
 }

@@ -22,4 +22,4 @@ pub use std_types::{
     agent_pose, cell_pose, maze_markers, ColorRGBA, CompressedImage, Header, Marker, MarkerArray, MeshFile, Point,
     Pose, PoseStamped, Quaternion, StdString, TypeName, UVCoordinate, MAZE_FRAME,
 };
-pub use topics::{Topic, TopicQos, Typed};
+pub use topics::{Topic, TopicIndex, TopicQos, Typed};

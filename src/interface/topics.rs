@@ -7,6 +7,7 @@ use super::schema::MessageSchema;
 use super::std_types::{MarkerArray, PoseStamped, StdString, TypeName};
 use super::{AgentAction, AgentDiagnostics, MazeLayout, TrialOutcome, WorldState};
 use crate::maze::Seat;
+use std::collections::BTreeMap;
 use std::marker::PhantomData;
 
 /// A topic of the session.
@@ -98,6 +99,30 @@ impl Topic {
     /// The `ros2msg` schema of its messages (for MCAP files).
     pub fn schema(self) -> String {
         with_message_type!(self, T => <T as MessageSchema>::schema())
+    }
+}
+
+/// [`Topic::from_recorded`] for many messages: each recorded name is looked up once.
+#[derive(Debug, Clone)]
+pub struct TopicIndex {
+    seats: Vec<Seat>,
+    known: BTreeMap<String, Option<Topic>>,
+}
+
+impl TopicIndex {
+    /// An index for a session with `seats`.
+    pub fn new(seats: &[Seat]) -> Self {
+        Self { seats: seats.to_vec(), known: BTreeMap::new() }
+    }
+
+    /// The topic `recorded` stands for.
+    pub fn get(&mut self, recorded: &str) -> Option<Topic> {
+        if let Some(&t) = self.known.get(recorded) {
+            return t;
+        }
+        let t = Topic::from_recorded(recorded, &self.seats);
+        self.known.insert(recorded.to_string(), t);
+        t
     }
 }
 

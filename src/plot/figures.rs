@@ -1,6 +1,7 @@
 //! The individual figures; each is generic over the plotters backend.
 
 use super::PlotData;
+use crate::maze::Seat;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -24,7 +25,7 @@ pub fn beliefs<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotData) 
     root.fill(&WHITE)?;
     let panels = root.split_evenly((3, 1));
     let n = n_trials(d) as f64;
-    for (seat, area) in ["white", "grey"].iter().enumerate() {
+    for (seat, area) in Seat::BOTH.iter().map(|s| s.name()).enumerate() {
         let mut chart = ChartBuilder::on(&panels[seat])
             .caption(format!("{} agent: trial-start context belief — {}", area, label(d)), ("sans-serif", 18))
             .margin(8)
@@ -253,7 +254,7 @@ pub fn epistemic_vs_pragmatic<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>,
 pub fn policy_values<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotData) -> Res<DB> {
     root.fill(&WHITE)?;
     let panels = root.split_evenly((2, 1));
-    for (area, agent) in panels.iter().zip(["white", "grey"]) {
+    for (area, agent) in panels.iter().zip(Seat::BOTH.map(Seat::name)) {
         let mut bars: Vec<&super::PolicyBar> = d.bars.iter().filter(|b| b.agent == agent).collect();
         bars.sort_by(|a, b| a.g.total_cmp(&b.g));
         let lo = bars.first().map_or(-1.0, |b| b.g) * 1.05;

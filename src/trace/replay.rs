@@ -228,7 +228,7 @@ fn compare_trial(report: &mut TraceReport, ours: &TrialRecord, theirs: &TraceTri
 
 fn compare_agent(report: &mut TraceReport, ours: &TrialRecord, i: usize, ta: &TraceAgent, n: usize) {
     let oa = &ours.agents[i];
-    let who = if i == 0 { "white" } else { "grey" };
+    let who = Seat::BOTH.get(i).map_or("?", |s| s.name());
     let at = || format!("trial {n} {who}");
     report.discrete("square", &at, &(oa.goal == Goal::Blue), &(ta.square == 1));
     report.discrete("true_context", &at, &(oa.true_context.index() + 1), &ta.true_context);
