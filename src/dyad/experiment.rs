@@ -145,3 +145,23 @@ impl Experiment {
         (trial - 1).is_multiple_of(self.rebuild_every.max(1))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::maze::Grid;
+
+    fn setup() -> AgentSetup {
+        let start = Grid::paper().cell(1).unwrap();
+        AgentSetup { role: Role::Follower, start, precision: PrecisionParams::reference(64.0), initial_belief: [0.25; 4] }
+    }
+
+    #[test]
+    fn the_model_takes_exactly_two_agents_and_says_why_not_others() {
+        assert!(Experiment::check_seats(&[setup(), setup()]).is_ok());
+        for n in [0, 1, 3] {
+            let e = Experiment::check_seats(&vec![setup(); n]).unwrap_err();
+            assert!(e.contains(&format!("{n} agents")) && e.contains("dyadic") && e.contains("0016"), "{e}");
+        }
+    }
+}
