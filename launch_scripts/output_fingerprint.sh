@@ -9,13 +9,15 @@
 #
 # Covers, for every config of config/ and several seeds: simulate's trials.csv, steps.jsonl,
 # first_step_values.csv and signalling_sweep.csv, manifest.json without its command and git
-# revision, the bag's MCAP bytes and metadata.yaml, analyze of the bag, summarize; plus
-# policy-values and replay-trace of every golden trace. Offline only (no DDS).
+# revision, the bag's MCAP bytes and metadata.yaml, analyze of the bag, summarize, the figures
+# of the full batch; plus policy-values and replay-trace of every golden trace. Offline only
+# (no DDS).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:?usage: output_fingerprint.sh OUT_DIR [BIN]}
 bin=${2:-target/release/interactive_inference}
 [ -x "$bin" ] || { echo "no binary at $bin: build first" >&2; exit 2; }
+bin=$(realpath "$bin")
 mkdir -p "$out"
 export RUST_LOG=error
 for cfg in config/*.yaml; do
@@ -33,9 +35,11 @@ for cfg in config/*.yaml; do
     "$bin" analyze "$dir/bag" --out "$dir/analysis" | sed "s#$out#OUT#g" > "$dir/analysis.txt"
     "$bin" summarize "$dir" | sed "s#$out#OUT#g" > "$dir/summary.txt"
   done
-  # The full default batch, trials.csv only.
+  # The full default batch, with its figures.
   "$bin" simulate --config "$cfg" --out "$out/$name/full" >/dev/null
   rm "$out/$name/full/manifest.json"
+  # (figures name the directory they plot: plotted from inside OUT_DIR, so two compare)
+  (cd "$out" && "$bin" plot "$name/full" --out "$name/full/figures" >/dev/null)
 done
 for agent in 1 2; do
   for cfg in config/sim1_leaderless.yaml config/sim2_leader_red.yaml; do
