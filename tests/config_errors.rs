@@ -78,7 +78,7 @@ fn other_grids_and_plans_are_accepted() {
         .replace("start: 19", "start: 8")
         .replace("start: 3", "start: 2")
         .replace("horizon: 9", "horizon: 4")
-        .replace("plans: [\"paper\"]", "plans: [\"L/R\", \"R/L\", \"LU/RU\", \"W/W\"]");
+        .replace("plans: [\"paper\"]", "plans: [\"LWWW/RWWW\", \"RWWW/LWWW\", \"LUWW/RUWW\", \"WWWW/WWWW\"]");
     let cfg = parse(Path::new("small.yaml"), &text).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(cfg.experiment.maze.grid.n_cells(), 9);
     assert_eq!(cfg.experiment.plans.len(), 4);
@@ -88,4 +88,58 @@ fn other_grids_and_plans_are_accepted() {
         interactive_inference::protocol::run_trials(&exp, 1, |s| interactive_inference::dyad::SeededDraws::new(1, s))
             .unwrap();
     assert_eq!(records.len(), 4);
+}
+
+#[test]
+fn values_that_parse_but_mean_nothing_are_errors_naming_the_key() {
+    let text = sim1_text();
+    for (from, to, key, says) in [
+        ("      alpha: 64.0", "      alpha: 1.0e308", "white.alpha", "[1e-3, 1e6]"),
+        ("      alpha: 64.0", "      alpha: 5.0e-324", "white.alpha", "[1e-3, 1e6]"),
+        (
+            "      beta: 4.0\n      lambda: 0.25\n      precision_iterations: 8\n    grey:",
+            "      beta: 0.0\n      lambda: 0.25\n      precision_iterations: 8\n    grey:",
+            "white.beta",
+            "positive",
+        ),
+        ("      eta: 0.5", "      eta: 1.5", "between_trials.eta", "[0, 1]"),
+        ("      eta: 0.5", "      eta: 1.0e308", "between_trials.eta", "[0, 1]"),
+        ("plans: [\"paper\"]", "plans: [\"/\"]", "maze.plans", "one per step"),
+        ("plans: [\"paper\"]", "plans: [\"UULLDWWWW/UU\"]", "maze.plans", "has 2 moves"),
+        ("corridor: [7, 11, 15]", "corridor: []", "maze.corridor", "at least one cell"),
+        ("corridor: [7, 11, 15]", "corridor: [7, 11, 7]", "maze.corridor", "listed twice"),
+        ("    runs: 100\n    trials: 30", "    runs: 100000\n    trials: 200", "trials", "runs × trials = 20000000"),
+        ("    trials: 30", "    trials: 1000000000", "trials", "at most 100000"),
+        ("    experiment: sim1_leaderless", "    experiment: null", "experiment", "expected a string"),
+        ("    experiment: sim1_leaderless", "    experiment: \"  \"", "experiment", "must not be empty"),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let e = err(&text.replacen(from, to, 1));
+        assert!(e.contains("my_experiment.yaml") && e.contains(key) && e.contains(says), "{to}: {e}");
+    }
+    let grid = |n: usize| format!("[{}]", vec![format!("\"{}\"", ".".repeat(n)); n].join(", "));
+    let e = err(&text.replace(r#"[".....", ".#.#.", ".....", ".#.#.", "....."]"#, &grid(40)));
+    assert!(e.contains("maze.rows") && e.contains("at most 32"), "{e}");
+    let e = err(&text.replace(r#"[".....", ".#.#.", ".....", ".#.#.", "....."]"#, &grid(20)));
+    assert!(e.contains("maze.rows") && e.contains("400 open cells; at most 256"), "{e}");
+}
+
+#[test]
+fn a_missing_key_takes_its_listed_default_and_the_manifest_says_so() {
+    // Deleting one between-trials key takes its default, like deleting the whole section.
+    let text = sim1_text().replace("      eta: 0.5\n", "");
+    let cfg = parse(Path::new("my_experiment.yaml"), &text).unwrap();
+    assert_eq!(cfg.experiment.between_trials.eta, 0.5);
+    let json: serde_json::Value = serde_json::to_value(&cfg.raw).unwrap();
+    assert_eq!(json["between_trials"]["eta"], 0.5, "the parsed config, as manifests write it, states the default");
+    assert_eq!(json["variant"]["efe"], "full");
+}
+
+#[test]
+fn changes_of_mind_may_not_list_a_trial_twice() {
+    let text = std::fs::read_to_string(common::config("sim1_changes_of_mind.yaml")).unwrap();
+    let twice = text.replace("trials: [21, 41, 61, 81]", "trials: [21, 41, 41, 81]");
+    assert_ne!(twice, text);
+    let e = err(&twice);
+    assert!(e.contains("changes_of_mind.trials") && e.contains("trial 41 is listed twice"), "{e}");
 }

@@ -27,7 +27,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         std::fs::write(out.join(name), text).with_context(|| format!("writing {}", out.display()))?;
     }
     std::fs::write(out.join("summary.csv"), summary_csv::csv(&per_trial)).context("writing summary.csv")?;
-    print!("{}", summary_csv::table(&per_trial, &run_summaries(&rows)));
-    println!("{}: {} trials -> {}", contents.experiment.name, rows.len(), out.display());
+    out!("{}", summary_csv::table(&per_trial, &run_summaries(&rows)))?;
+    outln!("{}: {} trials -> {}", contents.experiment.name, rows.len(), out.display())?;
     Ok(ExitCode::SUCCESS)
 }

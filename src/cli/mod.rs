@@ -1,5 +1,22 @@
 //! Subcommands of the research CLI.
 
+/// `print!` to standard output that returns the error (a closed pipe, say) instead of
+/// panicking; `main` ends quietly on a closed pipe.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout().lock(), $($arg)*)
+    }};
+}
+
+/// `println!` that returns the error, as [`out!`].
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*)
+    }};
+}
+
 mod analyze;
 mod plot_cmd;
 mod policy_values;
@@ -72,16 +89,16 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             use interactive_inference::bag::{repair, RepairReport};
             match repair(&bag)? {
                 RepairReport::AlreadyComplete { messages } => {
-                    println!("{}: complete, {messages} messages; nothing to do", bag.display())
+                    outln!("{}: complete, {messages} messages; nothing to do", bag.display())?
                 }
                 RepairReport::Repaired { messages, truncated, originals } => {
                     let tail = if truncated { ", an incomplete last record dropped" } else { "" };
                     let kept: Vec<String> = originals.iter().map(|p| p.display().to_string()).collect();
-                    println!(
+                    outln!(
                         "{}: rewritten with {messages} messages{tail}; originals kept as {}",
                         bag.display(),
                         kept.join(", ")
-                    );
+                    )?;
                 }
             }
             Ok(ExitCode::SUCCESS)

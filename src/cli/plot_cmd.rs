@@ -13,7 +13,7 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let written = interactive_inference::plot::plot_dir(&a.dir, &a.out)?;
     for f in written {
-        println!("{}", f.display());
+        outln!("{}", f.display())?;
     }
     Ok(ExitCode::SUCCESS)
 }

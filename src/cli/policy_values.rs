@@ -36,7 +36,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         n => anyhow::bail!("--agent {n}: expected 1 (white) or 2 (grey)"),
     };
     if a.sweep {
-        print_sweep(&signalling_sweep(exp, seat, &SWEEP_GRID)?, a.csv);
+        print_sweep(&signalling_sweep(exp, seat, &SWEEP_GRID)?, a.csv)?;
         return Ok(ExitCode::SUCCESS);
     }
     let belief = match a.belief {
@@ -59,34 +59,41 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     };
     let fs = first_step(exp, seat, belief, goal).context("building the model")?;
     if !a.csv {
-        println!(
+        outln!(
             "{} agent ({}), goal {}, belief {:?}, trial 1 step 1 ({})",
             seat.name(),
             exp.name,
             fs.goal,
             fs.belief,
             cfg.file.display()
-        );
+        )?;
     }
-    print_policy_values(&fs, a.csv);
+    print_policy_values(&fs, a.csv)?;
     Ok(ExitCode::SUCCESS)
 }
 
 /// The leader's signalling sweep as a table or CSV.
-fn print_sweep(rows: &[SweepRow], csv: bool) {
+fn print_sweep(rows: &[SweepRow], csv: bool) -> std::io::Result<()> {
     if csv {
-        println!("{}", SweepRow::CSV_HEADER);
+        outln!("{}", SweepRow::CSV_HEADER)?;
     } else {
-        println!(
+        outln!(
             "{:>5} {:>8} {:>12} {:>10} {:>12} {:>12} {:>5} {:>8}",
-            "a", "H(bits)", "softmax_long", "P(long)", "best_long_G", "best_short_G", "best", "W"
-        );
+            "a",
+            "H(bits)",
+            "softmax_long",
+            "P(long)",
+            "best_long_G",
+            "best_short_G",
+            "best",
+            "W"
+        )?;
     }
     for r in rows {
         if csv {
-            println!("{}", r.csv_line());
+            outln!("{}", r.csv_line())?;
         } else {
-            println!(
+            outln!(
                 "{:>5} {:>8.3} {:>12.5} {:>10.4} {:>12.3} {:>12.3} {:>5} {:>8.4}",
                 r.a,
                 r.entropy_bits,
@@ -96,25 +103,26 @@ fn print_sweep(rows: &[SweepRow], csv: bool) {
                 r.best_short_g,
                 r.best_plan,
                 r.precision
-            );
+            )?;
         }
     }
+    Ok(())
 }
 
 /// Every allowed plan's value and posterior at trial 1, step 1, as a table or CSV.
-fn print_policy_values(fs: &FirstStep, csv: bool) {
+fn print_policy_values(fs: &FirstStep, csv: bool) -> std::io::Result<()> {
     let d = &fs.decision;
     if csv {
-        println!("policy,class,g,risk,ambiguity,pi");
+        outln!("policy,class,g,risk,ambiguity,pi")?;
     } else {
-        println!("{:>6} {:>16} {:>12} {:>12} {:>12} {:>10}", "policy", "class", "G", "risk", "ambiguity", "pi");
+        outln!("{:>6} {:>16} {:>12} {:>12} {:>12} {:>10}", "policy", "class", "G", "risk", "ambiguity", "pi")?;
     }
     for (i, &k) in d.allowed.iter().enumerate() {
         let v = d.values[i];
         if csv {
-            println!("{},{:?},{},{},{},{}", fs.plan_ids[k], fs.classes[k], v.g, v.risk, v.ambiguity, d.pi[i]);
+            outln!("{},{:?},{},{},{},{}", fs.plan_ids[k], fs.classes[k], v.g, v.risk, v.ambiguity, d.pi[i])?;
         } else {
-            println!(
+            outln!(
                 "{:>6} {:>16} {:>12.6} {:>12.6} {:>12.6} {:>10.6}",
                 fs.plan_ids[k],
                 format!("{:?}", fs.classes[k]),
@@ -122,12 +130,13 @@ fn print_policy_values(fs: &FirstStep, csv: bool) {
                 v.risk,
                 v.ambiguity,
                 d.pi[i]
-            );
+            )?;
         }
     }
     if !csv {
         let p_long: f64 =
             d.allowed.iter().zip(&d.pi).filter(|(&k, _)| fs.classes[k] == PlanClass::Long).map(|(_, p)| p).sum();
-        println!("precision W = {:.6}   P(long) = {:.6}", d.precision, p_long);
+        outln!("precision W = {:.6}   P(long) = {:.6}", d.precision, p_long)?;
     }
+    Ok(())
 }

@@ -48,14 +48,14 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     };
     let r = replay::run(&opts, &ros)?;
     match opts.seat {
-        Some(seat) => println!(
+        Some(seat) => outln!(
             "{}: played {} recorded actions and {} waits over {} trials",
             seat.name(),
             r.answered.0,
             r.answered.1,
             r.outcomes
-        ),
-        None => println!("published {} messages ({} skipped)", r.published, r.skipped),
+        )?,
+        None => outln!("published {} messages ({} skipped)", r.published, r.skipped)?,
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -46,9 +46,13 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let cfg = load_config(&a)?;
     if let Some(n) = a.threads {
+        if !(1..=MAX_THREADS).contains(&n) {
+            anyhow::bail!("--threads {n}: expected 1..={MAX_THREADS}");
+        }
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("setting up threads")?;
     }
     let exp = &cfg.experiment;
+    check_memory(exp.runs * exp.trials, a.steps, a.bag.is_some(), available_memory())?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let start = std::time::Instant::now();
     let batch = run_simulation(exp, a.steps, a.bag.is_some())?;
@@ -70,6 +74,41 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         a.out.display()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// Most worker threads (the batch is CPU-bound: more than the cores only costs memory).
+const MAX_THREADS: usize = 256;
+
+/// Memory a batch holds per trial until it is written: a `trials.csv` row, its `steps.jsonl`
+/// lines, its records for the bag (measured on Sim 2: 0.3, 21 and about 30 KB).
+const ROW_BYTES: u64 = 1_000;
+const STEPS_BYTES: u64 = 30_000;
+const RECORD_BYTES: u64 = 50_000;
+
+/// Refuses a batch whose outputs would not fit in half the available memory.
+fn check_memory(trials: usize, steps: bool, bag: bool, available: u64) -> anyhow::Result<()> {
+    let per_trial = ROW_BYTES + if steps { STEPS_BYTES } else { 0 } + if bag { RECORD_BYTES } else { 0 };
+    let needed = per_trial.saturating_mul(trials as u64);
+    if needed > available / 2 {
+        anyhow::bail!(
+            "{trials} trials{}{} would hold about {:.1} GB in memory, more than half of the {:.1} GB available: \
+             run fewer runs or trials per batch (further batches with other seeds)",
+            if steps { " with --steps" } else { "" },
+            if bag { " and --bag" } else { "" },
+            needed as f64 / 1e9,
+            available as f64 / 1e9
+        );
+    }
+    Ok(())
+}
+
+/// `MemAvailable` of /proc/meminfo; 8 GB where it cannot be read.
+fn available_memory() -> u64 {
+    let from_meminfo = std::fs::read_to_string("/proc/meminfo").ok().and_then(|t| {
+        let line = t.lines().find(|l| l.starts_with("MemAvailable:"))?;
+        line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kb| kb * 1024)
+    });
+    from_meminfo.unwrap_or(8_000_000_000)
 }
 
 /// The config with `--runs`, `--trials` and `--seed` merged in before it is parsed.

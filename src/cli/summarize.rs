@@ -12,7 +12,7 @@ pub fn run(dir: &Path) -> anyhow::Result<ExitCode> {
     let per_run = run_summaries(&rows);
     let out = dir.join("summary.csv");
     std::fs::write(&out, summary_csv::csv(&per_trial)).with_context(|| format!("writing {}", out.display()))?;
-    print!("{}", summary_csv::table(&per_trial, &per_run));
-    println!("wrote {}", out.display());
+    out!("{}", summary_csv::table(&per_trial, &per_run))?;
+    outln!("wrote {}", out.display())?;
     Ok(ExitCode::SUCCESS)
 }

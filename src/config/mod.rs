@@ -22,8 +22,9 @@ mod validate;
 
 pub use node_params::{AgentParams, NodeParams, Partner, RecorderParams, WorldParams};
 pub use raw::{RawAgent, RawChanges, RawMaze, RawParams};
-pub use tree::{ParamSource, ParamTree};
-pub use validate::{validate, validate_file};
+pub(crate) use tree::read_limited;
+pub use tree::{ParamSource, ParamTree, MAX_DEPTH, MAX_FILE_BYTES};
+pub use validate::{limits, validate, validate_file};
 
 use crate::dyad::Experiment;
 use crate::error::ConfigError;

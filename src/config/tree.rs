@@ -37,10 +37,9 @@ pub struct ParamTree {
 }
 
 impl ParamTree {
-    /// Reads and parses `file`.
+    /// Reads and parses `file` (at most [`MAX_FILE_BYTES`]).
     pub fn load(file: &Path) -> Result<Self, ConfigError> {
-        let text =
-            std::fs::read_to_string(file).map_err(|source| ConfigError::Read { file: file.to_path_buf(), source })?;
+        let text = read_limited(file, MAX_FILE_BYTES)?;
         Self::parse(file, &text)
     }
 
@@ -49,6 +48,9 @@ impl ParamTree {
     pub fn parse(file: &Path, text: &str) -> Result<Self, ConfigError> {
         let origin = ParamSource::File(file.to_path_buf());
         let parse_err = |message: String| ConfigError::Parse { origin: origin.clone(), message };
+        if let Some(line) = too_deep(text) {
+            return Err(parse_err(format!("line {line}: nested deeper than {MAX_DEPTH} levels")));
+        }
         let doc: Value = serde_yaml::from_str(text).map_err(|e| parse_err(e.to_string()))?;
         let Value::Mapping(sections) = doc else {
             return Err(parse_err(
@@ -147,6 +149,52 @@ impl ParamTree {
             ConfigError::Parse { origin: self.source_of(&key), message: format!("`{key}`: {inner}") }
         })
     }
+}
+
+/// Largest parameter file read: the shipped ones are about 2 KB.
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
+
+/// Deepest nesting of a parameter file (ours has 3 levels below `ros__parameters`).
+pub const MAX_DEPTH: usize = 32;
+
+/// A file's text, refusing anything longer than `limit` bytes (`/dev/zero` included).
+pub(crate) fn read_limited(file: &Path, limit: u64) -> Result<String, ConfigError> {
+    use std::io::Read as _;
+    let read = |source| ConfigError::Read { file: file.to_path_buf(), source };
+    let mut text = String::new();
+    std::fs::File::open(file).and_then(|f| f.take(limit + 1).read_to_string(&mut text)).map_err(read)?;
+    if text.len() as u64 > limit {
+        let too_big = std::io::Error::new(std::io::ErrorKind::InvalidData, format!("longer than {limit} bytes"));
+        return Err(read(too_big));
+    }
+    Ok(text)
+}
+
+/// The first line where flow brackets or indentation nest deeper than [`MAX_DEPTH`]: the YAML
+/// parser would take minutes on a deeply nested file.
+fn too_deep(text: &str) -> Option<usize> {
+    let mut flow = 0usize;
+    for (i, line) in text.lines().enumerate() {
+        let indent = line.len() - line.trim_start_matches(' ').len();
+        let mut quoted = None;
+        for c in line.chars() {
+            match (quoted, c) {
+                (None, '"' | '\'') => quoted = Some(c),
+                (Some(q), c) if c == q => quoted = None,
+                (None, '#') => break,
+                (None, '[' | '{') => flow += 1,
+                (None, ']' | '}') => flow = flow.saturating_sub(1),
+                _ => {}
+            }
+            if flow > MAX_DEPTH {
+                return Some(i + 1);
+            }
+        }
+        if indent / 2 > MAX_DEPTH {
+            return Some(i + 1);
+        }
+    }
+    None
 }
 
 fn key_text(k: &Value) -> String {

@@ -25,14 +25,31 @@ impl Checker<'_> {
     }
 }
 
+/// Limits that keep every accepted config within what a run can hold and compute (issue 9):
+/// beyond them a run would exhaust memory or take days, so they are errors.
+pub mod limits {
+    /// Runs of one batch.
+    pub const MAX_RUNS: usize = 100_000;
+    /// Trials of one run.
+    pub const MAX_TRIALS: usize = 100_000;
+    /// Runs × trials of one batch (about 1.6 KB of `trials.csv` each).
+    pub const MAX_BATCH_TRIALS: usize = 10_000_000;
+    /// Open cells of a maze: the model's tables grow with its square.
+    pub const MAX_CELLS: usize = 256;
+    /// Rows or columns of a maze.
+    pub const MAX_SIDE: usize = 32;
+    /// Plans in the library.
+    pub const MAX_PLANS: usize = 1_000;
+    /// Steps per trial.
+    pub const MAX_HORIZON: usize = 64;
+    /// The precision parameters α and β lie in this range.
+    pub const PRECISION_RANGE: (f64, f64) = (1e-3, 1e6);
+}
+
 /// Validates `raw` and builds the experiment; `source` says where each dotted key came from.
 pub fn validate(raw: &RawParams, source: &dyn Fn(&str) -> ParamSource) -> Result<Experiment, ConfigError> {
     let check = Checker { source };
-    for (key, value) in [("runs", raw.runs), ("trials", raw.trials), ("rebuild_every", raw.rebuild_every)] {
-        if value == 0 {
-            return Err(check.bad(key, &value, "must be at least 1"));
-        }
-    }
+    schedule(&check, raw)?;
     if raw.experiment.trim().is_empty() {
         return Err(check.bad("experiment", &raw.experiment, "must not be empty"));
     }
@@ -68,21 +85,59 @@ pub fn validate(raw: &RawParams, source: &dyn Fn(&str) -> ParamSource) -> Result
     })
 }
 
+fn schedule(check: &Checker<'_>, raw: &RawParams) -> Result<(), ConfigError> {
+    for (key, value, max) in [
+        ("runs", raw.runs, limits::MAX_RUNS),
+        ("trials", raw.trials, limits::MAX_TRIALS),
+        ("rebuild_every", raw.rebuild_every, usize::MAX),
+    ] {
+        if value == 0 {
+            return Err(check.bad(key, &value, "must be at least 1"));
+        }
+        if value > max {
+            return Err(check.bad(key, &value, &format!("must be at most {max}")));
+        }
+    }
+    if raw.runs * raw.trials > limits::MAX_BATCH_TRIALS {
+        let reason = format!(
+            "runs × trials = {} is more than {} trials in one batch; split it into batches with other seeds",
+            raw.runs * raw.trials,
+            limits::MAX_BATCH_TRIALS
+        );
+        return Err(check.bad("trials", &raw.trials, &reason));
+    }
+    Ok(())
+}
+
 /// [`validate`] of parameters that all came from one file.
 pub fn validate_file(file: &std::path::Path, raw: &RawParams) -> Result<Experiment, ConfigError> {
     validate(raw, &|_| ParamSource::File(file.to_path_buf()))
 }
 
 fn maze_and_plans(check: &Checker<'_>, m: &RawMaze) -> Result<(Maze, Vec<DyadPlan>), ConfigError> {
+    let side = m.rows.len().max(m.rows.iter().map(|r| r.chars().count()).max().unwrap_or(0));
+    if side > limits::MAX_SIDE {
+        return Err(check.bad("maze.rows", &m.rows.len(), &format!("at most {} rows and columns", limits::MAX_SIDE)));
+    }
     let grid = Grid::from_rows(&m.rows).map_err(|e| check.bad("maze.rows", &m.rows, &e))?;
+    if grid.n_cells() > limits::MAX_CELLS {
+        let reason = format!("{} open cells; at most {}", grid.n_cells(), limits::MAX_CELLS);
+        return Err(check.bad("maze.rows", &m.rows.len(), &reason));
+    }
     let red = cell(check, &grid, "maze.red_goal", m.red_goal)?;
     let blue = cell(check, &grid, "maze.blue_goal", m.blue_goal)?;
     if red == blue {
         return Err(check.bad("maze.blue_goal", &m.blue_goal, "must differ from maze.red_goal"));
     }
     let corridor = m.corridor.iter().map(|&n| cell(check, &grid, "maze.corridor", n)).collect::<Result<Vec<_>, _>>()?;
-    if m.horizon == 0 || m.horizon > 64 {
-        return Err(check.bad("maze.horizon", &m.horizon, "must be between 1 and 64"));
+    if corridor.is_empty() {
+        return Err(check.bad("maze.corridor", &m.corridor, "needs at least one cell (the short route)"));
+    }
+    if let Some(n) = first_duplicate(&m.corridor) {
+        return Err(check.bad("maze.corridor", &m.corridor, &format!("cell {n} is listed twice")));
+    }
+    if m.horizon == 0 || m.horizon > limits::MAX_HORIZON {
+        return Err(check.bad("maze.horizon", &m.horizon, &format!("must be between 1 and {}", limits::MAX_HORIZON)));
     }
     let plans = if m.plans.len() == 1 && m.plans[0] == "paper" {
         if m.horizon != 9 {
@@ -91,6 +146,8 @@ fn maze_and_plans(check: &Checker<'_>, m: &RawMaze) -> Result<(Maze, Vec<DyadPla
         policies::paper_plans()
     } else if m.plans.is_empty() {
         return Err(check.bad("maze.plans", &m.plans, "needs `paper` or at least one WHITE/GREY plan"));
+    } else if m.plans.len() > limits::MAX_PLANS {
+        return Err(check.bad("maze.plans", &m.plans.len(), &format!("at most {} plans", limits::MAX_PLANS)));
     } else {
         m.plans
             .iter()
@@ -115,11 +172,11 @@ fn agent(
 ) -> Result<AgentSetup, ConfigError> {
     let key = |k: &str| format!("{name}.{k}");
     let start = cell(check, grid, &key("start"), a.start)?;
-    if !(a.alpha > 0.0 && a.alpha.is_finite()) {
-        return Err(check.bad(&key("alpha"), &a.alpha, "must be a positive number"));
-    }
-    if !(a.beta > 0.0 && a.beta.is_finite()) {
-        return Err(check.bad(&key("beta"), &a.beta, "must be a positive number"));
+    let (lo, hi) = limits::PRECISION_RANGE;
+    for (k, v) in [("alpha", a.alpha), ("beta", a.beta)] {
+        if !(lo..=hi).contains(&v) {
+            return Err(check.bad(&key(k), &v, &format!("must be a positive number in [{lo:e}, {hi:e}]")));
+        }
     }
     if !(0.0..=1.0).contains(&a.lambda) {
         return Err(check.bad(&key("lambda"), &a.lambda, "must be in [0, 1]"));
@@ -151,8 +208,8 @@ fn agent(
 
 fn between_trials(check: &Checker<'_>, raw: &RawParams) -> Result<(), ConfigError> {
     let b = &raw.between_trials;
-    if !(b.eta >= 0.0 && b.eta.is_finite()) {
-        return Err(check.bad("between_trials.eta", &b.eta, "must be ≥ 0"));
+    if !(0.0..=1.0).contains(&b.eta) {
+        return Err(check.bad("between_trials.eta", &b.eta, "must be in [0, 1]"));
     }
     if !(0.25..=1.0).contains(&b.cap) {
         return Err(check.bad("between_trials.cap", &b.cap, "must be in [0.25, 1]"));
@@ -175,6 +232,9 @@ fn changes_of_mind(
         "red" => NewBelief::Fixed([0.0, 0.0, 0.0, 1.0]),
         other => return Err(check.bad("changes_of_mind.belief", &other, "expected opposite, blue or red")),
     };
+    if let Some(t) = first_duplicate(&c.trials) {
+        return Err(check.bad("changes_of_mind.trials", &c.trials, &format!("trial {t} is listed twice")));
+    }
     c.trials
         .iter()
         .map(|&trial| {
@@ -184,4 +244,10 @@ fn changes_of_mind(
             Ok(ChangeOfMind { trial, seat: c.agent, belief })
         })
         .collect()
+}
+
+/// The first value listed twice.
+fn first_duplicate(values: &[usize]) -> Option<usize> {
+    let mut seen = std::collections::BTreeSet::new();
+    values.iter().copied().find(|v| !seen.insert(*v))
 }

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 /// Parameters of the rule.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct BetweenTrialParams {
     /// Reinforcement rate η.
     pub eta: f64,

@@ -153,7 +153,12 @@ mod tests {
 
     fn setup() -> AgentSetup {
         let start = Grid::paper().cell(1).unwrap();
-        AgentSetup { role: Role::Follower, start, precision: PrecisionParams::reference(64.0), initial_belief: [0.25; 4] }
+        AgentSetup {
+            role: Role::Follower,
+            start,
+            precision: PrecisionParams::reference(64.0),
+            initial_belief: [0.25; 4],
+        }
     }
 
     #[test]

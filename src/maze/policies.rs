@@ -83,14 +83,16 @@ pub fn paper_plans() -> Vec<DyadPlan> {
 pub fn parse_plan(id: u16, text: &str, horizon: usize) -> Result<DyadPlan, String> {
     let (w, g) = text.split_once('/').ok_or_else(|| format!("plan {text:?}: expected WHITE/GREY"))?;
     let parse = |s: &str| -> Result<Vec<Move>, String> {
-        let mut moves = s
+        let moves = s
             .chars()
             .map(|c| Move::from_letter(c).ok_or_else(|| format!("plan {text:?}: unknown move '{c}'")))
             .collect::<Result<Vec<_>, _>>()?;
-        if moves.len() > horizon {
-            return Err(format!("plan {text:?} has {} moves, the horizon is {horizon}", moves.len()));
+        if moves.len() != horizon {
+            return Err(format!(
+                "plan {text:?}: {s:?} has {} moves; each side needs one per step of the horizon ({horizon}, W to wait)",
+                moves.len()
+            ));
         }
-        moves.resize(horizon, Move::Wait);
         Ok(moves)
     };
     Ok(DyadPlan { id, white: parse(w)?, grey: parse(g)? })

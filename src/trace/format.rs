@@ -159,8 +159,92 @@ pub struct TraceStep {
     pub o_next: Option<[usize; 4]>,
 }
 
-/// Reads and parses a trace file.
+/// Largest trace file read (the golden traces are about 300 KB).
+pub const MAX_TRACE_BYTES: u64 = 64 << 20;
+
+/// Most trials and precision iterations a trace may ask for.
+pub const MAX_TRACE_TRIALS: usize = 10_000;
+
+/// Reads, parses and checks a trace file.
 pub fn load(path: &std::path::Path) -> Result<Trace, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    serde_json::from_str(&text).map_err(|e| format!("{}: not a trace file: {e}", path.display()))
+    let text = crate::config::read_limited(path, MAX_TRACE_BYTES).map_err(|e| e.to_string())?;
+    let trace: Trace = serde_json::from_str(&text).map_err(|e| format!("{}: not a trace file: {e}", path.display()))?;
+    trace.check().map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(trace)
+}
+
+impl Trace {
+    /// Checks every shape and range the replay relies on; the error names the trial, agent and
+    /// field.
+    pub fn check(&self) -> Result<(), String> {
+        if self.horizon != 9 {
+            return Err(format!("`T` = {}: the paper's plans have horizon 9", self.horizon));
+        }
+        if self.n_trials > MAX_TRACE_TRIALS || self.n_trials > self.trials.len() {
+            return Err(format!("`n_trials` = {}: {} trials are recorded", self.n_trials, self.trials.len()));
+        }
+        for t in &self.trials {
+            if t.agents.len() != 2 {
+                return Err(format!("trial {}: {} agents, expected 2", t.trial, t.agents.len()));
+            }
+            for (i, a) in t.agents.iter().enumerate() {
+                a.check(self.horizon).map_err(|e| format!("trial {}, agent {}: {e}", t.trial, i + 1))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+fn rows(field: &str, v: &[Vec<f64>], n: usize) -> Result<(), String> {
+    if v.len() == n {
+        Ok(())
+    } else {
+        Err(format!("`{field}` has {} rows, expected {n}", v.len()))
+    }
+}
+
+fn len(field: &str, n_found: usize, n: usize) -> Result<(), String> {
+    if n_found == n {
+        Ok(())
+    } else {
+        Err(format!("`{field}` has {n_found} entries, expected {n}"))
+    }
+}
+
+impl TraceAgent {
+    fn check(&self, horizon: usize) -> Result<(), String> {
+        rows("D", &self.d, 3)?;
+        rows("lnD", &self.ln_d, 3)?;
+        rows("lnC", &self.ln_c, 4)?;
+        for (field, v) in [("build_CB", &self.build_cb), ("d2", &self.d2), ("d2_next", &self.d2_next)] {
+            len(field, v.len(), 4)?;
+        }
+        let (lo, hi) = crate::config::limits::PRECISION_RANGE;
+        for (field, v) in [("alpha", self.alpha), ("beta", self.beta)] {
+            if !(lo..=hi).contains(&v) {
+                return Err(format!("`{field}` = {v}: expected a number in [{lo:e}, {hi:e}]"));
+            }
+        }
+        if !(0.0..=1.0).contains(&self.lambda) {
+            return Err(format!("`lambda` = {}: expected a number in [0, 1]", self.lambda));
+        }
+        if !(1..=1000).contains(&self.n_iter) {
+            return Err(format!("`N_iter` = {}: expected 1..=1000", self.n_iter));
+        }
+        if !(1..=4).contains(&self.true_context) {
+            return Err(format!("`true_context` = {}: expected 1..=4", self.true_context));
+        }
+        if let Some(s) = &self.salience {
+            rows("salience.xi", &s.xi, 2)?;
+            rows("salience.xi_att", &s.xi_att, 2)?;
+            rows("salience.xi_sharp", &s.xi_sharp, 2)?;
+        }
+        if self.steps.len() > horizon {
+            return Err(format!("{} steps, more than the horizon {horizon}", self.steps.len()));
+        }
+        for s in &self.steps {
+            rows(&format!("steps[t={}].X", s.t), &s.x, 3)?;
+        }
+        Ok(())
+    }
 }

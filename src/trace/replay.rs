@@ -147,8 +147,11 @@ impl ForcedDraws<'_> {
     }
 }
 
-fn index(v: usize, what: &str) -> Result<usize, SimError> {
-    v.checked_sub(1).ok_or_else(|| SimError::Draw(format!("{what}: 0 is not a 1-based index")))
+/// A recorded 1-based draw as a 0-based index into a distribution of `n` outcomes.
+fn index(v: usize, n: usize, what: &str) -> Result<usize, SimError> {
+    v.checked_sub(1)
+        .filter(|&i| i < n)
+        .ok_or_else(|| SimError::Draw(format!("{what} = {v}: not a 1-based index of {n} outcomes")))
 }
 
 impl DrawSource for ForcedDraws<'_> {
@@ -160,19 +163,21 @@ impl DrawSource for ForcedDraws<'_> {
         let a = self.trial()?.agents.get(seat.index()).ok_or_else(|| SimError::Draw("agent missing".into()))?;
         Ok(if a.square == 1 { 0 } else { 3 })
     }
-    fn exchange(&mut self, seat: Seat, t: usize, _p: &[f64]) -> Result<usize, SimError> {
-        index(self.step(seat, t)?.s[2], "s3")
+    fn exchange(&mut self, seat: Seat, t: usize, p: &[f64]) -> Result<usize, SimError> {
+        index(self.step(seat, t)?.s[2], p.len(), "s3")
     }
-    fn action(&mut self, seat: Seat, t: usize, _p: &[f64], _default: usize) -> Result<usize, SimError> {
-        index(self.step(seat, t)?.u, "u")
+    fn action(&mut self, seat: Seat, t: usize, p: &[f64], _default: usize) -> Result<usize, SimError> {
+        index(self.step(seat, t)?.u, p.len(), "u")
     }
-    fn state(&mut self, seat: Seat, t: usize, factor: usize, _p: &[f64]) -> Result<usize, SimError> {
+    fn state(&mut self, seat: Seat, t: usize, factor: usize, p: &[f64]) -> Result<usize, SimError> {
         let s = self.step(seat, t)?.s_next.ok_or_else(|| SimError::Draw("s_next missing".into()))?;
-        index(s[factor], "s_next")
+        let v = s.get(factor).copied().ok_or_else(|| SimError::Draw(format!("s_next has no factor {factor}")))?;
+        index(v, p.len(), "s_next")
     }
-    fn observation(&mut self, seat: Seat, t: usize, m: usize, _p: &[f64]) -> Result<usize, SimError> {
+    fn observation(&mut self, seat: Seat, t: usize, m: usize, p: &[f64]) -> Result<usize, SimError> {
         let o = self.step(seat, t)?.o_next.ok_or_else(|| SimError::Draw("o_next missing".into()))?;
-        index(o[m], "o_next")
+        let v = o.get(m).copied().ok_or_else(|| SimError::Draw(format!("o_next has no modality {m}")))?;
+        index(v, p.len(), "o_next")
     }
     fn reset_uniform(&mut self, seat: Seat) -> Result<f64, SimError> {
         let draws =
@@ -184,6 +189,10 @@ impl DrawSource for ForcedDraws<'_> {
 /// Replays `trace` with its draws forced and compares every recorded quantity.
 pub fn replay(trace: &Trace) -> TraceReport {
     let mut report = TraceReport::default();
+    if let Err(e) = trace.check() {
+        report.aborted = Some(e);
+        return report;
+    }
     let exp = match experiment_from_trace(trace) {
         Ok(e) => e,
         Err(e) => {
