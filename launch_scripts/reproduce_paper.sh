@@ -17,7 +17,7 @@ mkdir -p "$out"
 for exp in "${experiments[@]}"; do
   [ -f "config/$exp.yaml" ] || { echo "no such experiment: config/$exp.yaml" >&2; exit 2; }
   echo "== $exp"
-  "$bin" simulate --config "config/$exp.yaml" --out "$out/$exp"
+  "$bin" simulate --config "config/$exp.yaml" --out "$out/$exp" --force
   "$bin" summarize "$out/$exp" > "$out/$exp/summary.txt"
   tail -n 6 "$out/$exp/summary.txt"
   "$bin" plot "$out/$exp" --out "$out/$exp/figures" > /dev/null

@@ -145,7 +145,9 @@ fn metadata_has_every_field_rosbag2_requires() {
         .output()
         .unwrap();
     assert_eq!(again.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&again.stderr).contains("already holds a bag"));
+    let said = String::from_utf8_lossy(&again.stderr);
+    assert!(said.contains("--bag") && said.contains("not empty") && said.contains("--force"), "{said}");
+    assert!(bag.join("metadata.yaml").exists(), "the bag is untouched");
 }
 
 #[test]

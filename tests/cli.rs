@@ -180,3 +180,37 @@ fn bad_input_gets_a_clear_error_and_no_panic() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing column"));
 }
+
+#[test]
+fn a_run_directory_is_never_silently_reused() {
+    let dir = std::env::temp_dir().join(format!("ii-cli-reuse-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_interactive_inference"))
+            .env("RUST_LOG", "warn")
+            .args(["simulate", "--runs", "2", "--trials", "3", "--config"])
+            .arg(common::config("sim1_leaderless.yaml"))
+            .arg("--out")
+            .arg(&dir)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    assert!(run(&["--steps", "--bag", dir.join("bag").to_str().unwrap()]).status.success());
+    let before = std::fs::read_to_string(dir.join("trials.csv")).unwrap();
+    // A second run into it is refused and changes nothing.
+    let again = run(&["--seed", "5"]);
+    assert_eq!(again.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("not empty"), "{}", String::from_utf8_lossy(&again.stderr));
+    assert_eq!(std::fs::read_to_string(dir.join("trials.csv")).unwrap(), before);
+    // --force clears the earlier run first: no stale steps.jsonl or bag beside the new run.
+    assert!(run(&["--seed", "5", "--force"]).status.success());
+    assert!(!dir.join("steps.jsonl").exists() && !dir.join("bag").exists());
+    assert_ne!(std::fs::read_to_string(dir.join("trials.csv")).unwrap(), before);
+    // A file a run did not write is never deleted: --force refuses.
+    std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+    let mine = run(&["--force"]);
+    assert_eq!(mine.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&mine.stderr).contains("notes.txt"));
+    assert_eq!(std::fs::read_to_string(dir.join("notes.txt")).unwrap(), "mine");
+}

@@ -144,3 +144,47 @@ fn an_interrupted_world_writes_the_trials_it_completed() {
     let expected: Vec<&str> = offline.lines().take(rows + 1).collect();
     assert_eq!(played.lines().collect::<Vec<_>>(), expected);
 }
+
+#[test]
+fn a_killed_world_leaves_every_completed_trial_and_the_agents_leave_when_it_is_gone() {
+    assert_isolated();
+    let domain = 106;
+    let out = std::env::temp_dir().join(format!("ii-kill-world-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let p = |s: &str| s.to_string();
+    let agent = |seat: &str| [p("runs:=1"), p("trials:=30"), format!("seat:={seat}"), p("world_timeout:=2")];
+    let mut nodes = Killer(vec![
+        node(env!("CARGO_BIN_EXE_agent_node"), domain, &agent("white")),
+        node(env!("CARGO_BIN_EXE_agent_node"), domain, &agent("grey")),
+        node(
+            env!("CARGO_BIN_EXE_world_node"),
+            domain,
+            &[p("runs:=1"), p("trials:=30"), p("step_period:=0.02"), format!("out:={}", out.join("world").display())],
+        ),
+    ]);
+    wait_until_started(&mut nodes.0[2]);
+    std::thread::sleep(Duration::from_millis(1500));
+    nodes.0[2].kill().expect("SIGKILL the world");
+    let _ = nodes.0[2].wait();
+    let played = std::fs::read_to_string(out.join("world/trials.csv")).expect("trials.csv is written as trials end");
+    let outcomes = std::fs::read_to_string(out.join("world/outcomes.csv")).unwrap();
+    let rows = played.lines().count() - 1;
+    assert!((1..30).contains(&rows), "the kill was meant to land mid-session: {rows} trials");
+    assert!(outcomes.lines().count() > rows, "every trial in trials.csv has its outcome: {outcomes}");
+    let offline =
+        common::dds::offline_trials(&root().join("config/sim2_leader_red.yaml"), "1", "30", &out.join("offline"));
+    assert_eq!(played.lines().collect::<Vec<_>>(), offline.lines().take(rows + 1).collect::<Vec<_>>());
+    // The agents notice the world is gone and leave with an error (world_timeout 2 s).
+    for agent in nodes.0.iter_mut().take(2) {
+        let status = wait(agent, Duration::from_secs(20));
+        assert_eq!(status.code(), Some(2), "an agent must leave, with an error, once the world is gone");
+    }
+    // A directory that holds a run is refused before anything starts.
+    let mut again = node(
+        env!("CARGO_BIN_EXE_world_node"),
+        domain,
+        &[p("runs:=1"), format!("out:={}", out.join("world").display())],
+    );
+    assert_eq!(wait(&mut again, Duration::from_secs(10)).code(), Some(2));
+    assert_eq!(std::fs::read_to_string(out.join("world/trials.csv")).unwrap(), played, "untouched");
+}

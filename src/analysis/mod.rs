@@ -16,5 +16,5 @@ pub use metrics::{
 pub use policy_values::{
     deterministic_goal, first_step, leader_belief, signalling_sweep, FirstStep, SweepRow, SWEEP_GRID,
 };
-pub use rows::{Diagnostics, PlayedTrial};
+pub use rows::{outcome_line, Diagnostics, PlayedTrial, OUTCOMES_HEADER};
 pub use summary::{block_mean, percentile, run_summaries, summarize, trimmed, RunSummary, TrialRow, TrialSummary};

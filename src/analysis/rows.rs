@@ -89,36 +89,51 @@ impl Diagnostics {
         true
     }
 
+    /// Whether a played trial has every agent's first (and second) step.
+    pub fn is_complete(&self, p: &PlayedTrial) -> bool {
+        self.seats.iter().all(|&s| {
+            self.parts.get(&(p.key, s)).is_some_and(|a| a.first.is_some() && (p.t_end < 2 || a.step2.is_some()))
+        })
+    }
+
     /// Whether every played trial has every agent's first (and second) step.
     pub fn complete(&self, played: &[PlayedTrial]) -> bool {
-        played.iter().all(|p| {
-            self.seats.iter().all(|&s| {
-                self.parts.get(&(p.key, s)).is_some_and(|a| a.first.is_some() && (p.t_end < 2 || a.step2.is_some()))
-            })
-        })
+        played.iter().all(|p| self.is_complete(p))
+    }
+
+    /// The `trials.csv` row of one trial (agent columns missing where no diagnostics came).
+    pub fn row(&self, exp: &Experiment, p: &PlayedTrial) -> String {
+        let views = Seat::BOTH.map(|s| {
+            let a = self.parts.get(&(p.key, s)).cloned().unwrap_or_default();
+            AgentTrialView {
+                path: p.paths.get(s.index()).cloned().unwrap_or_default(),
+                goal: a.goal.unwrap_or("unknown"),
+                prior: a.prior.unwrap_or([f64::NAN; 4]),
+                first_step: a.first,
+                context_step2: a.step2,
+            }
+        });
+        let (run, trial) = (p.key.run as usize, p.key.trial as usize);
+        trials_csv::row_line(&metrics_from_views(exp, (run, trial, p.result.name(), p.t_end), views, &self.classes))
     }
 
     /// `trials.csv` in `simulate`'s format, and `outcomes.csv` with the failure reasons.
     pub fn rows(&self, exp: &Experiment, played: &[PlayedTrial]) -> (String, String) {
         let mut csv = trials_csv::header_line();
-        let mut outcomes = String::from("run,trial,outcome,steps,reason\n");
+        let mut outcomes = OUTCOMES_HEADER.to_string();
         for p in played {
-            let views = Seat::BOTH.map(|s| {
-                let a = self.parts.get(&(p.key, s)).cloned().unwrap_or_default();
-                AgentTrialView {
-                    path: p.paths.get(s.index()).cloned().unwrap_or_default(),
-                    goal: a.goal.unwrap_or("unknown"),
-                    prior: a.prior.unwrap_or([f64::NAN; 4]),
-                    first_step: a.first,
-                    context_step2: a.step2,
-                }
-            });
-            let (run, trial) = (p.key.run as usize, p.key.trial as usize);
-            let m = metrics_from_views(exp, (run, trial, p.result.name(), p.t_end), views, &self.classes);
-            csv.push_str(&trials_csv::row_line(&m));
-            let reason = p.reason.as_ref().map(ToString::to_string).unwrap_or_default();
-            outcomes.push_str(&format!("{run},{trial},{},{},{reason}\n", p.result.name(), p.t_end));
+            csv.push_str(&self.row(exp, p));
+            outcomes.push_str(&outcome_line(p));
         }
         (csv, outcomes)
     }
+}
+
+/// The header of `outcomes.csv`.
+pub const OUTCOMES_HEADER: &str = "run,trial,outcome,steps,reason\n";
+
+/// The `outcomes.csv` line of a trial: the world's own record, complete when the trial ends.
+pub fn outcome_line(p: &PlayedTrial) -> String {
+    let reason = p.reason.as_ref().map(ToString::to_string).unwrap_or_default();
+    format!("{},{},{},{},{reason}\n", p.key.run, p.key.trial, p.result.name(), p.t_end)
 }

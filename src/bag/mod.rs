@@ -2,6 +2,7 @@
 //! with their dependencies, `cdr` messages) and a `metadata.yaml` version 8 with every field
 //! rosbag2 requires (`shared/ROS2_INTEROP.md` §5).
 
+pub mod integrity;
 mod mcap_file;
 pub(crate) mod offline;
 pub(crate) mod read;
@@ -9,7 +10,9 @@ pub(crate) mod repair;
 pub(crate) mod seat_script;
 
 pub use offline::{write_runs, SimClock};
-pub use read::{messages_of, read_bag, read_file, read_messages, BagContents, ChannelInfo, RawMessage, RecordedBag};
+pub use read::{
+    messages_of, read_bag, read_file, read_messages, BagContents, ChannelInfo, FileMessages, RawMessage, RecordedBag,
+};
 pub use repair::{repair, RepairReport};
 pub use seat_script::SeatScript;
 
@@ -18,7 +21,6 @@ use mcap_file::McapFile;
 use crate::interface::schema::MessageSchema;
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::fs::File;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -36,6 +38,22 @@ pub enum BagError {
     /// MCAP or CDR encoding.
     #[error("bag encoding: {0}")]
     Encode(String),
+    /// The file is not an MCAP file, or its bytes are damaged.
+    #[error("{path}: {damage}")]
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, and where.
+        damage: integrity::Damage,
+    },
+    /// The messages contradict each other (a step out of order, a second outcome).
+    #[error("{path}: {message}")]
+    Impossible {
+        /// The file.
+        path: PathBuf,
+        /// Which message, and what is wrong with it.
+        message: String,
+    },
 }
 
 /// The MCAP header's library field.
@@ -53,7 +71,11 @@ struct Channel {
 /// Writes a bag directory as messages come.
 pub struct BagWriter {
     dir: PathBuf,
+    /// The MCAP file's name as the metadata lists it.
     file: String,
+    /// The names written to (the same as `file` and `metadata.yaml`, or temporary ones a repair
+    /// renames into place).
+    names: BagNames,
     writer: McapFile,
     schemas: BTreeMap<String, u16>,
     channels: BTreeMap<String, Channel>,
@@ -63,22 +85,52 @@ pub struct BagWriter {
     custom_data: BTreeMap<String, String>,
 }
 
+/// The files a [`BagWriter`] writes in its directory.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BagNames {
+    /// The MCAP file's name as `metadata.yaml` lists it.
+    pub listed: String,
+    /// The MCAP file written.
+    pub data: String,
+    /// The metadata file written.
+    pub metadata: String,
+}
+
+impl Default for BagNames {
+    fn default() -> Self {
+        Self { listed: "bag_0.mcap".into(), data: "bag_0.mcap".into(), metadata: "metadata.yaml".into() }
+    }
+}
+
 impl BagWriter {
     /// Creates `dir` (which must not hold a bag yet) with `bag_0.mcap`.
     pub fn create(dir: &Path, custom_data: BTreeMap<String, String>) -> Result<Self, BagError> {
+        if dir.join("metadata.yaml").exists() {
+            let e =
+                BagError::Io { path: dir.to_path_buf(), message: "already holds a bag (metadata.yaml exists)".into() };
+            return Err(e);
+        }
+        Self::create_at(dir, BagNames::default(), custom_data)
+    }
+
+    /// Creates a bag in `dir` under `names`; an existing file of those names is never
+    /// overwritten (an error names it).
+    pub fn create_at(dir: &Path, names: BagNames, custom_data: BTreeMap<String, String>) -> Result<Self, BagError> {
         let io =
             |path: &Path, e: &dyn std::fmt::Display| BagError::Io { path: path.to_path_buf(), message: e.to_string() };
-        if dir.join("metadata.yaml").exists() {
-            return Err(io(dir, &"already holds a bag (metadata.yaml exists)"));
-        }
         std::fs::create_dir_all(dir).map_err(|e| io(dir, &e))?;
-        let file = "bag_0.mcap".to_string();
-        let path = dir.join(&file);
-        let f = File::create(&path).map_err(|e| io(&path, &e))?;
+        let path = dir.join(&names.data);
+        let f = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create_new(true)
+            .open(&path)
+            .map_err(|e| io(&path, &e))?;
         let writer = McapFile::create(f, "ros2", LIBRARY).map_err(|e| io(&path, &e))?;
         Ok(Self {
             dir: dir.to_path_buf(),
-            file,
+            file: names.listed.clone(),
+            names,
             writer,
             schemas: BTreeMap::new(),
             channels: BTreeMap::new(),
@@ -150,7 +202,7 @@ impl BagWriter {
     /// included) and rewrites `metadata.yaml` with the counts so far. A process killed after
     /// this leaves a bag that every reader opens, holding every message up to here.
     pub fn checkpoint(&mut self) -> Result<(), BagError> {
-        let path = self.dir.join(&self.file);
+        let path = self.dir.join(&self.names.data);
         self.writer.checkpoint().map_err(|e| BagError::Io { path, message: e.to_string() })?;
         self.write_metadata()
     }
@@ -158,7 +210,7 @@ impl BagWriter {
     /// The last checkpoint, synced to the storage device.
     pub fn finish(mut self) -> Result<PathBuf, BagError> {
         self.checkpoint()?;
-        let path = self.dir.join(&self.file);
+        let path = self.dir.join(&self.names.data);
         self.writer.sync().map_err(|e| BagError::Io { path, message: e.to_string() })?;
         Ok(self.dir.clone())
     }
@@ -202,9 +254,9 @@ impl BagWriter {
             },
         };
         let text = serde_yaml::to_string(&meta).map_err(|e| BagError::Encode(e.to_string()))?;
-        let path = self.dir.join("metadata.yaml");
+        let path = self.dir.join(&self.names.metadata);
         // Write aside and rename, so that a kill never leaves half a metadata.yaml.
-        let tmp = self.dir.join(".metadata.yaml.tmp");
+        let tmp = self.dir.join(format!(".{}.tmp", self.names.metadata));
         std::fs::write(&tmp, text).map_err(|e| BagError::Io { path: tmp.clone(), message: e.to_string() })?;
         std::fs::rename(&tmp, &path).map_err(|e| BagError::Io { path: path.clone(), message: e.to_string() })?;
         Ok(())

@@ -12,7 +12,7 @@ use crate::interface::{decode, AgentDiagnostics, TrialOutcome, WorldState};
 use crate::maze::{Cell, Seat};
 use crate::protocol::{StepState, TrialEnd, TrialKey};
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Component, Path, PathBuf};
 use std::sync::Arc;
 
 /// What `analyze` needs from a bag.
@@ -25,6 +25,11 @@ pub struct BagContents {
     pub outcomes_csv: String,
     /// Messages that could not be decoded or were out of range (ignored).
     pub rejected: usize,
+    /// Trials read.
+    pub trials: usize,
+    /// What a reader should know: a truncated file, a recording that begins mid-trial, seats
+    /// that moved further than one cell.
+    pub warnings: Vec<String>,
 }
 
 fn io(path: &Path, e: &dyn std::fmt::Display) -> BagError {
@@ -64,20 +69,48 @@ impl RawMessage {
     }
 }
 
-/// Every complete message of one MCAP file in file order, and whether a record could not be
-/// read (e.g. the partial tail of a killed writer; the messages before it are kept).
-pub fn read_file(path: &Path) -> Result<(Vec<RawMessage>, bool), BagError> {
+/// The complete messages of one MCAP file.
+#[derive(Debug, Clone, Default)]
+pub struct FileMessages {
+    /// In file order.
+    pub messages: Vec<RawMessage>,
+    /// Where the file stops making sense: the first record that does not fit (the partial tail
+    /// of a killed writer, a copy cut short). The messages before it are kept.
+    pub truncated_at: Option<u64>,
+    /// The file ends with its summary and footer.
+    pub complete: bool,
+}
+
+/// Every complete message of one MCAP file in file order, after checking its integrity
+/// ([`super::integrity`]): a file that is not MCAP or whose CRCs do not match is an error.
+pub fn read_file(path: &Path) -> Result<FileMessages, BagError> {
     let bytes = std::fs::read(path).map_err(|e| io(path, &e))?;
     messages_of(&bytes, path)
 }
 
 /// [`read_file`] of bytes already read (`path` names them in errors).
-pub fn messages_of(bytes: &[u8], path: &Path) -> Result<(Vec<RawMessage>, bool), BagError> {
+pub fn messages_of(bytes: &[u8], path: &Path) -> Result<FileMessages, BagError> {
+    use mcap::read::Options;
+    let corrupt = |damage| BagError::Corrupt { path: path.to_path_buf(), damage };
+    let findings = super::integrity::check(bytes).map_err(corrupt)?;
+    let readable = findings.truncated_at.map_or(bytes, |at| &bytes[..at as usize]);
     let mut channels: BTreeMap<u16, Arc<ChannelInfo>> = BTreeMap::new();
-    let mut messages = Vec::new();
-    for message in mcap::MessageStream::new(bytes).map_err(|e| io(path, &e))? {
-        let Ok(m) = message else {
-            return Ok((messages, true));
+    let mut out =
+        FileMessages { messages: Vec::new(), truncated_at: findings.truncated_at, complete: findings.has_footer };
+    let options = Options::IgnoreEndMagic | Options::ValidateChunkCrcs;
+    for message in mcap::MessageStream::new_with_options(readable, options).map_err(|e| io(path, &e))? {
+        let m = match message {
+            Ok(m) => m,
+            Err(mcap::McapError::BadChunkCrc { saved, calculated }) => {
+                let what = "chunk";
+                let damage =
+                    super::integrity::Damage::Crc { what, stored: saved, computed: calculated, from: 0, to: 0 };
+                return Err(corrupt(damage));
+            }
+            Err(_) => {
+                out.truncated_at.get_or_insert(readable.len() as u64);
+                return Ok(out);
+            }
         };
         let channel = channels
             .entry(m.channel.id)
@@ -92,9 +125,9 @@ pub fn messages_of(bytes: &[u8], path: &Path) -> Result<(Vec<RawMessage>, bool),
                 })
             })
             .clone();
-        messages.push(RawMessage { channel, log_time: m.log_time, data: m.data.into_owned() });
+        out.messages.push(RawMessage { channel, log_time: m.log_time, data: m.data.into_owned() });
     }
-    Ok((messages, false))
+    Ok(out)
 }
 
 /// A bag's experiment and messages.
@@ -103,9 +136,26 @@ pub struct RecordedBag {
     pub experiment: Experiment,
     /// Every complete message, in file order (which is recording order).
     pub messages: Vec<RawMessage>,
-    /// A record could not be read (e.g. the partial tail of a killed writer); the messages
-    /// before it are kept.
-    pub truncated: bool,
+    /// Where a file stopped making sense (the partial tail of a killed writer): the file and
+    /// the byte offset. The messages before it are kept.
+    pub truncated: Option<(PathBuf, u64)>,
+}
+
+/// `dir/name` for a file a bag's metadata lists, only when it stays inside `dir`: no absolute
+/// path, no `..`, no symbolic link leading out.
+pub(super) fn file_in(dir: &Path, name: &str) -> Result<PathBuf, BagError> {
+    let meta = dir.join("metadata.yaml");
+    let plain = !name.is_empty() && Path::new(name).components().all(|c| matches!(c, Component::Normal(_)));
+    if !plain {
+        return Err(io(&meta, &format!("relative_file_paths: {name:?} is not a file inside the bag directory")));
+    }
+    let full = dir.join(name);
+    if let (Ok(real), Ok(root)) = (full.canonicalize(), dir.canonicalize()) {
+        if !real.starts_with(&root) {
+            return Err(io(&meta, &format!("relative_file_paths: {name:?} leads out of the bag directory (a link)")));
+        }
+    }
+    Ok(full)
 }
 
 /// `DIR/metadata.yaml`: its path and parsed content.
@@ -133,11 +183,14 @@ pub fn read_messages(dir: &Path) -> Result<RecordedBag, BagError> {
         return Err(io(&meta_path, &"relative_file_paths lists no file"));
     }
     let mut messages = Vec::new();
-    let mut truncated = false;
+    let mut truncated = None;
     for file in files {
-        let (more, cut) = read_file(&dir.join(&file))?;
-        messages.extend(more);
-        truncated |= cut;
+        let path = file_in(dir, &file)?;
+        let read = read_file(&path)?;
+        messages.extend(read.messages);
+        if let Some(at) = read.truncated_at {
+            truncated.get_or_insert((path, at));
+        }
     }
     let raw = match info["custom_data"]["config"].as_str() {
         Some(text) => serde_yaml::from_str(text).map_err(|e| io(&meta_path, &format!("custom_data.config: {e}")))?,
@@ -155,7 +208,7 @@ pub fn read_messages(dir: &Path) -> Result<RecordedBag, BagError> {
 }
 
 /// The config in the first `world/parameters` message, if any (an error if it is unreadable).
-fn config_from_parameters(messages: &[RawMessage]) -> Option<Result<config::RawParams, BagError>> {
+pub(super) fn config_from_parameters(messages: &[RawMessage]) -> Option<Result<config::RawParams, BagError>> {
     let m = messages.iter().find(|m| Topic::from_recorded(m.topic(), &Seat::BOTH) == Some(Topic::Parameters))?;
     let bad = |e: &dyn std::fmt::Display| BagError::Encode(format!("{}: {e}", m.topic()));
     Some(
@@ -167,34 +220,113 @@ fn config_from_parameters(messages: &[RawMessage]) -> Option<Result<config::RawP
 }
 
 /// Reads a bag directory written by `simulate --bag` (or a recorder of the same topics): the
-/// trials it holds, every message checked at the wire boundary as a live one would be.
+/// trials it holds, every message checked at the wire boundary as a live one would be, and
+/// the world's messages checked against each other.
 pub fn read_bag(dir: &Path) -> Result<BagContents, BagError> {
     let RecordedBag { experiment, messages, truncated } = read_messages(dir)?;
     let session = Session::of(&experiment);
     let mut diags = Diagnostics::new(&experiment);
-    let mut paths: BTreeMap<TrialKey, Vec<Vec<Cell>>> = BTreeMap::new();
-    let mut played = Vec::new();
-    let mut rejected = usize::from(truncated);
+    let mut track = TrialTrack::new(&experiment.maze.grid);
+    let mut rejected = 0;
     let mut topics = TopicIndex::new(experiment.seats());
-    for m in &messages {
+    for (index, m) in messages.iter().enumerate() {
+        let at = || format!("message {index} ({}, log time {} ns)", m.topic(), m.log_time);
+        let impossible =
+            |what: String| BagError::Impossible { path: dir.to_path_buf(), message: format!("{}: {what}", at()) };
         let accepted = match topics.get(m.topic()) {
-            Some(Topic::State) => checked::<WorldState, StepState>(m, &session).map(|s| {
-                let p = paths.entry(s.key.trial).or_insert_with(|| vec![Vec::new(); s.cells.len()]);
-                p.iter_mut().zip(&s.cells).for_each(|(p, &c)| p.push(c));
-            }),
-            Some(Topic::Outcome) => checked::<TrialOutcome, TrialEnd>(m, &session).map(|e| {
-                let mut p = paths.remove(&e.key).unwrap_or_else(|| vec![Vec::new(); e.final_cells.len()]);
-                p.iter_mut().zip(&e.final_cells).for_each(|(p, &c)| p.push(c));
-                played.push(PlayedTrial::new(&e, p));
-            }),
-            Some(Topic::Diagnostics(seat)) => checked::<AgentDiagnostics, SeatDiagnostics>(m, &session)
-                .and_then(|d| diags.add(seat, &d).then_some(()).ok_or(())),
-            _ => Ok(()),
+            Some(Topic::State) => match checked::<WorldState, StepState>(m, &session) {
+                Ok(s) => track.state(s).map_err(impossible)?,
+                Err(()) => false,
+            },
+            Some(Topic::Outcome) => match checked::<TrialOutcome, TrialEnd>(m, &session) {
+                Ok(e) => track.outcome(&e).map_err(impossible)?,
+                Err(()) => false,
+            },
+            Some(Topic::Diagnostics(seat)) => {
+                checked::<AgentDiagnostics, SeatDiagnostics>(m, &session).is_ok_and(|d| diags.add(seat, &d))
+            }
+            _ => true,
         };
-        rejected += usize::from(accepted.is_err());
+        rejected += usize::from(!accepted);
     }
+    let played = std::mem::take(&mut track.played);
+    let mut warnings = std::mem::take(&mut track.warnings);
+    if track.jumps > 0 {
+        warnings.push(format!("{} moves of more than one cell (the p0 leak of B1, MODEL.md §5.1)", track.jumps));
+    }
+    if let Some((file, at)) = truncated {
+        let n = played.len();
+        warnings.insert(0, format!("{}: truncated at byte {at}; {n} complete trials read before it", file.display()));
+    }
+    drop(track);
     let (trials_csv, outcomes_csv) = diags.rows(&experiment, &played);
-    Ok(BagContents { experiment, trials_csv, outcomes_csv, rejected })
+    Ok(BagContents { experiment, trials_csv, outcomes_csv, rejected, warnings, trials: played.len() })
+}
+
+/// The trials a bag's world messages describe, checked against each other as they come.
+struct TrialTrack<'g> {
+    grid: &'g crate::maze::Grid,
+    /// Trials with states but no outcome yet: cells per seat and the last step shown.
+    open: BTreeMap<TrialKey, (Vec<Vec<Cell>>, u32)>,
+    ended: std::collections::BTreeSet<TrialKey>,
+    played: Vec<PlayedTrial>,
+    warnings: Vec<String>,
+    jumps: usize,
+}
+
+impl<'g> TrialTrack<'g> {
+    fn new(grid: &'g crate::maze::Grid) -> Self {
+        Self {
+            grid,
+            open: BTreeMap::new(),
+            ended: Default::default(),
+            played: Vec::new(),
+            warnings: Vec::new(),
+            jumps: 0,
+        }
+    }
+
+    /// One world state: its step follows the trial's last one (a recording may begin within a
+    /// trial); a seat that moved further than one cell is counted (the p0 leak of B1,
+    /// MODEL.md §5.1, makes it possible, about once in 400 000 steps).
+    fn state(&mut self, s: StepState) -> Result<bool, String> {
+        let key = s.key.trial;
+        if self.ended.contains(&key) {
+            return Err(format!("a state of {key} after its outcome"));
+        }
+        let (paths, last) = self.open.entry(key).or_insert_with(|| (vec![Vec::new(); s.cells.len()], 0));
+        if *last != 0 && s.key.step != *last + 1 {
+            return Err(format!("step {} of {key} follows step {last}", s.key.step));
+        }
+        if *last == 0 && s.key.step != 1 {
+            self.warnings.push(format!("{key}: the recording begins at step {}", s.key.step));
+        }
+        *last = s.key.step;
+        for (path, &cell) in paths.iter_mut().zip(&s.cells) {
+            if let Some(&prev) = path.last() {
+                if !crate::maze::Move::ALL.iter().any(|&m| self.grid.step(prev, m) == cell) {
+                    self.jumps += 1;
+                }
+            }
+            path.push(cell);
+        }
+        Ok(true)
+    }
+
+    /// One trial outcome: the first of its trial, after at most one step past its last state.
+    fn outcome(&mut self, e: &TrialEnd) -> Result<bool, String> {
+        if !self.ended.insert(e.key) {
+            return Err(format!("a second outcome of {}", e.key));
+        }
+        let (mut paths, last) = self.open.remove(&e.key).unwrap_or_else(|| (vec![Vec::new(); e.final_cells.len()], 0));
+        // A trial ends after its last shown step (a move), or at a step nobody answered.
+        if last != 0 && !(e.steps == last as usize || e.steps + 1 == last as usize) {
+            return Err(format!("{} ends after {} steps, but its last state was step {last}", e.key, e.steps));
+        }
+        paths.iter_mut().zip(&e.final_cells).for_each(|(p, &c)| p.push(c));
+        self.played.push(PlayedTrial::new(e, paths));
+        Ok(true)
+    }
 }
 
 /// A recorded message decoded as `W` and checked into `C`.

@@ -15,8 +15,11 @@ pub struct Args {
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let contents = interactive_inference::bag::read_bag(&a.bag)?;
+    for w in &contents.warnings {
+        log::warn!("{w}");
+    }
     if contents.rejected > 0 {
-        log::warn!("{} messages could not be used", contents.rejected);
+        log::warn!("{} messages could not be used (malformed or out of range; not counted)", contents.rejected);
     }
     let out = a.out.unwrap_or_else(|| a.bag.join("analysis"));
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;

@@ -9,6 +9,7 @@ use interactive_inference::engine::PolicyFilter;
 use interactive_inference::maze::{planning_library, policy_table};
 use interactive_inference::maze::{Role, Seat};
 use interactive_inference::output::provenance::Provenance;
+use interactive_inference::output::run_files::prepare_run_dir;
 use interactive_inference::output::{steps_jsonl, trials_csv};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -41,6 +42,10 @@ pub struct Args {
     /// the messages the ROS 2 nodes would carry, on a simulated clock.
     #[arg(long)]
     bag: Option<PathBuf>,
+    /// Clear what an earlier run wrote into --out (and --bag) first; without it, a non-empty
+    /// directory is refused.
+    #[arg(long)]
+    force: bool,
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
@@ -53,7 +58,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     }
     let exp = &cfg.experiment;
     check_memory(exp.runs * exp.trials, a.steps, a.bag.is_some(), available_memory())?;
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    prepare_run_dir(&a.out, a.force).map_err(anyhow::Error::msg)?;
+    if let Some(bag) = a.bag.as_ref().filter(|b| b.exists()) {
+        prepare_run_dir(bag, a.force).map_err(|e| anyhow::anyhow!("--bag {e}"))?;
+    }
     let start = std::time::Instant::now();
     let batch = run_simulation(exp, a.steps, a.bag.is_some())?;
     let elapsed = start.elapsed();

@@ -37,6 +37,9 @@ pub struct AgentParams {
     pub discovery_timeout: Duration,
     /// Readers of its topics besides the world to wait for.
     pub observers: usize,
+    /// How long the agent waits without any message from the world before it leaves
+    /// (default 30 s; keep it above the world's `step_timeout`).
+    pub world_timeout: Duration,
 }
 
 /// Who the agent plays with.
@@ -86,7 +89,7 @@ impl NodeParams for WorldParams {
 }
 
 impl NodeParams for AgentParams {
-    const NAMES: &'static [&'static str] = &["seat", "partner", "discovery_timeout", "observers"];
+    const NAMES: &'static [&'static str] = &["seat", "partner", "discovery_timeout", "observers", "world_timeout"];
     fn take(tree: &mut ParamTree) -> Result<Self, ConfigError> {
         let seat = match tree.take("seat") {
             None => return Err(missing(tree, "seat", "white or grey")),
@@ -107,6 +110,7 @@ impl NodeParams for AgentParams {
             partner,
             discovery_timeout: take_seconds(tree, "discovery_timeout", 30.0, Positive::Strictly)?,
             observers: take_count(tree, "observers")?,
+            world_timeout: take_seconds(tree, "world_timeout", 30.0, Positive::Strictly)?,
         })
     }
 }

@@ -3,15 +3,16 @@
 //! rejected and counted) and handed to the machine; each action it returns is published with
 //! its `AgentDiagnostics`. It draws only from its own stream (decision 0002).
 
-use super::{log_rejection, make_node, now_stamp, publisher, subscription, wait_until};
+use super::{log_rejection, make_node, next_seat_input, now_stamp, publisher, subscription, wait_until, Next};
 use crate::config::{AgentParams, NodeConfig};
 use crate::dyad::{SeededDraws, Stream};
 use crate::error::NodeError;
 use crate::interface::boundary::{self, Session};
-use crate::interface::{from_core, topics, AgentAction, AgentDiagnostics, TrialOutcome, WorldState};
-use crate::protocol::{AgentReply, AgentSeat, SeatInput, StepState, TrialEnd};
+use crate::interface::{from_core, topics, AgentAction, AgentDiagnostics};
+use crate::protocol::{AgentReply, AgentSeat};
 use crate::ros_args::RosArgs;
-use ros2_client::{Publisher, Subscription};
+use ros2_client::Publisher;
+use std::time::Instant;
 
 /// Runs one seat for every run and trial of the experiment in `--params-file`.
 pub fn run(args: &RosArgs) -> Result<(), NodeError> {
@@ -47,14 +48,29 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         let runs = (1, exp.runs as u32);
         let mut agent = AgentSeat::new(&exp, seat, runs, SeededDraws::new(exp.seed, Stream::Seat(seat)));
         let mut rejected = 0usize;
+        // A world killed outright is still matched until its lease expires: silence is what
+        // tells. world_timeout is kept above the world's step_timeout (a partner may think);
+        // before the first state the world may still be waiting for the other seats.
+        let mut last_heard = Instant::now() + params.discovery_timeout;
         while !agent.is_done() {
-            match next_input(&states, &outcomes, &session).await {
-                Ok(input) => {
+            match next_seat_input(&states, &outcomes, &session).await {
+                Next::Input(input) => {
+                    last_heard = Instant::now();
                     for reply in agent.on_input(input)? {
                         publish(&reply, (&actions, &diagnostics), &ids)?;
                     }
                 }
-                Err(why) => {
+                Next::Idle if last_heard.elapsed() > params.world_timeout => {
+                    let playing = agent.playing().map_or("no trial".to_string(), |k| k.to_string());
+                    let matched = states.get_publisher_count(&node);
+                    return Err(NodeError::Timeout(format!(
+                        "{seat}: nothing from the world for {:?} ({playing}; {matched} world writers matched): leaving",
+                        params.world_timeout
+                    )));
+                }
+                Next::Idle => {}
+                Next::Rejected(why) => {
+                    last_heard = Instant::now();
                     rejected += 1;
                     log_rejection(rejected, &why);
                 }
@@ -67,31 +83,6 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         super::linger_for_delivery().await;
         Ok(())
     }))
-}
-
-/// The next state or outcome, checked; an unreadable or malformed one is an error saying why.
-async fn next_input(
-    states: &Subscription<WorldState>,
-    outcomes: &Subscription<TrialOutcome>,
-    session: &Session<'_>,
-) -> Result<SeatInput, String> {
-    enum Got {
-        State(WorldState),
-        Outcome(TrialOutcome),
-    }
-    let got = smol::future::or(async { states.async_take().await.map(|(m, _)| Got::State(m)) }, async {
-        outcomes.async_take().await.map(|(m, _)| Got::Outcome(m))
-    })
-    .await;
-    match got {
-        Ok(Got::State(m)) => {
-            StepState::try_from((&m, session)).map(SeatInput::State).map_err(|e| format!("world state: {e}"))
-        }
-        Ok(Got::Outcome(m)) => {
-            TrialEnd::try_from((&m, session)).map(SeatInput::End).map_err(|e| format!("outcome: {e}"))
-        }
-        Err(e) => Err(format!("unreadable message: {e:?}")),
-    }
 }
 
 fn publish(

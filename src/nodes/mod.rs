@@ -9,11 +9,16 @@ pub mod rosout;
 pub mod world;
 
 use crate::error::NodeError;
+use crate::interface::boundary::Session;
 use crate::interface::std_types::TypeName;
 use crate::interface::topics::{TopicQos, Typed};
+use crate::interface::{TrialOutcome, WorldState};
+use crate::protocol::{SeatInput, StepState, TrialEnd};
 use crate::ros_args::RosArgs;
 use ros2_client::qos::{Durability, History, WhenFull};
+use ros2_client::Subscription;
 use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile};
+use std::time::Duration;
 
 /// rclpy's default QoS: reliable, volatile, keep-last 10.
 pub fn default_qos() -> QosProfile {
@@ -143,6 +148,51 @@ pub async fn wait_until(timeout: std::time::Duration, mut ready: impl FnMut() ->
         smol::Timer::after(std::time::Duration::from_millis(10)).await;
     }
     true
+}
+
+/// What a seat received next.
+pub enum Next {
+    /// A checked state or outcome.
+    Input(SeatInput),
+    /// Nothing for a second.
+    Idle,
+    /// A malformed or unreadable message, and why.
+    Rejected(String),
+}
+
+/// The next checked state or outcome for a seat (the agent's, a replayed participant's).
+pub async fn next_seat_input(
+    states: &Subscription<WorldState>,
+    outcomes: &Subscription<TrialOutcome>,
+    session: &Session<'_>,
+) -> Next {
+    enum Got {
+        State(WorldState),
+        Outcome(TrialOutcome),
+        Idle,
+    }
+    let got = smol::future::or(
+        smol::future::or(async { states.async_take().await.map(|(m, _)| Got::State(m)) }, async {
+            outcomes.async_take().await.map(|(m, _)| Got::Outcome(m))
+        }),
+        async {
+            smol::Timer::after(Duration::from_secs(1)).await;
+            Ok(Got::Idle)
+        },
+    )
+    .await;
+    match got {
+        Ok(Got::State(m)) => match StepState::try_from((&m, session)) {
+            Ok(s) => Next::Input(SeatInput::State(s)),
+            Err(e) => Next::Rejected(format!("world state: {e}")),
+        },
+        Ok(Got::Outcome(m)) => match TrialEnd::try_from((&m, session)) {
+            Ok(e) => Next::Input(SeatInput::End(e)),
+            Err(e) => Next::Rejected(format!("outcome: {e}")),
+        },
+        Ok(Got::Idle) => Next::Idle,
+        Err(e) => Next::Rejected(format!("unreadable message: {e:?}")),
+    }
 }
 
 /// Nanoseconds since the Unix epoch, for stamps.

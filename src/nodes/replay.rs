@@ -13,11 +13,11 @@ use crate::config::{self, RawParams};
 use crate::dyad::Experiment;
 use crate::error::NodeError;
 use crate::interface::boundary::{self, Session};
+use crate::interface::decode;
 use crate::interface::std_types::TypeName;
 use crate::interface::topics::{self, Topic};
-use crate::interface::{decode, TrialOutcome, WorldState};
 use crate::maze::Seat;
-use crate::protocol::{SeatInput, SeatProtocol, SeatTurn, StepState, TrialEnd};
+use crate::protocol::{SeatInput, SeatProtocol, SeatTurn};
 use crate::ros_args::RosArgs;
 use crate::with_message_type;
 use ros2_client::qos::History;
@@ -101,10 +101,10 @@ pub fn select<'a>(
 /// Replays `opts.bag`.
 pub fn run(opts: &ReplayOptions, args: &RosArgs) -> Result<ReplayReport, NodeError> {
     let bag = read_messages(&opts.bag).map_err(|e| NodeError::Io(e.to_string()))?;
-    if bag.truncated {
+    if let Some((file, at)) = &bag.truncated {
         log::warn!(
-            "{}: the last record is incomplete; replaying the {} messages before it",
-            opts.bag.display(),
+            "{}: truncated at byte {at}; replaying the {} messages before it",
+            file.display(),
             bag.messages.len()
         );
     }
@@ -331,17 +331,17 @@ fn play_seat(
         let mut ended = BTreeSet::new();
         let mut rejected = 0usize;
         while !protocol.is_done() {
-            let input = match next_input(&states, &outcomes, &session).await {
-                Next::Input(input) => input,
-                Next::Idle if states.get_publisher_count(&node) == 0 => {
+            let input = match super::next_seat_input(&states, &outcomes, &session).await {
+                super::Next::Input(input) => input,
+                super::Next::Idle if states.get_publisher_count(&node) == 0 => {
                     let total = live.runs * live.trials;
                     return Err(NodeError::Timeout(format!(
                         "the world went away after {} of {total} trials",
                         ended.len()
                     )));
                 }
-                Next::Idle => continue,
-                Next::Rejected(why) => {
+                super::Next::Idle => continue,
+                super::Next::Rejected(why) => {
                     rejected += 1;
                     super::log_rejection(rejected, &why);
                     continue;
@@ -365,49 +365,6 @@ fn play_seat(
         super::linger_for_delivery().await;
         Ok(report)
     }))
-}
-
-/// What the next message was.
-enum Next {
-    Input(SeatInput),
-    /// Nothing for a second.
-    Idle,
-    Rejected(String),
-}
-
-/// The next checked state or outcome.
-async fn next_input(
-    states: &Subscription<WorldState>,
-    outcomes: &Subscription<TrialOutcome>,
-    session: &Session<'_>,
-) -> Next {
-    enum Got {
-        State(WorldState),
-        Outcome(TrialOutcome),
-        Idle,
-    }
-    let got = smol::future::or(
-        smol::future::or(async { states.async_take().await.map(|(m, _)| Got::State(m)) }, async {
-            outcomes.async_take().await.map(|(m, _)| Got::Outcome(m))
-        }),
-        async {
-            smol::Timer::after(Duration::from_secs(1)).await;
-            Ok(Got::Idle)
-        },
-    )
-    .await;
-    match got {
-        Ok(Got::State(m)) => match StepState::try_from((&m, session)) {
-            Ok(s) => Next::Input(SeatInput::State(s)),
-            Err(e) => Next::Rejected(format!("world state: {e}")),
-        },
-        Ok(Got::Outcome(m)) => match TrialEnd::try_from((&m, session)) {
-            Ok(e) => Next::Input(SeatInput::End(e)),
-            Err(e) => Next::Rejected(format!("outcome: {e}")),
-        },
-        Ok(Got::Idle) => Next::Idle,
-        Err(e) => Next::Rejected(format!("unreadable message: {e:?}")),
-    }
 }
 
 #[cfg(test)]

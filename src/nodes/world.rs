@@ -6,7 +6,7 @@
 //! on SIGINT or SIGTERM it stops, writes the trials completed so far and exits 0.
 
 use super::{log_rejection, make_node, now_stamp, publisher, subscription, wait_until};
-use crate::analysis::rows::{Diagnostics, PlayedTrial};
+use crate::analysis::{outcome_line, Diagnostics, PlayedTrial, OUTCOMES_HEADER};
 use crate::config::{ExperimentConfig, NodeConfig, WorldParams};
 use crate::dyad::{Experiment, SeededDraws, Stream};
 use crate::error::NodeError;
@@ -15,6 +15,8 @@ use crate::interface::std_types::{agent_pose, maze_markers, MarkerArray, PoseSta
 use crate::interface::topics;
 use crate::interface::{from_core, AgentAction, AgentDiagnostics, MazeLayout, TrialOutcome, WorldState};
 use crate::maze::Seat;
+use crate::output::run_files::AppendFile;
+use crate::output::trials_csv;
 use crate::protocol::{SeatAction, StepState, WorldMachine, WorldOutput};
 use crate::ros_args::RosArgs;
 use async_signal::{Signal, Signals};
@@ -95,9 +97,41 @@ impl WorldIo {
     }
 }
 
+/// `trials.csv` and `outcomes.csv`, appended as trials end (issue 9).
+struct RunFiles {
+    trials: AppendFile,
+    outcomes: AppendFile,
+}
+
+impl RunFiles {
+    /// Both files in `dir`, which must not hold a run yet.
+    fn create(dir: &std::path::Path) -> Result<Self, NodeError> {
+        let io = |e: std::io::Error| NodeError::Io(e.to_string());
+        std::fs::create_dir_all(dir).map_err(|e| NodeError::Io(format!("{}: {e}", dir.display())))?;
+        for name in ["trials.csv", "outcomes.csv", "timing.txt"] {
+            if dir.join(name).exists() {
+                return Err(NodeError::Setup(format!(
+                    "-p out:={}: holds a run already ({name}); choose another directory or move it away",
+                    dir.display()
+                )));
+            }
+        }
+        let trials = AppendFile::create(dir, "trials.csv", &trials_csv::header_line()).map_err(io)?;
+        let outcomes = AppendFile::create(dir, "outcomes.csv", OUTCOMES_HEADER).map_err(io)?;
+        Ok(Self { trials, outcomes })
+    }
+}
+
+/// How long a trial's row waits for its agents' diagnostics before it is written without them
+/// (a seat that publishes none: a replayed participant, a person).
+const ROW_GRACE: Duration = Duration::from_secs(5);
+
 /// What a session of the world played and measured.
 struct Played {
-    trials: Vec<PlayedTrial>,
+    /// Trials whose `trials.csv` row is not written yet, with when they ended.
+    unwritten: std::collections::VecDeque<(PlayedTrial, Instant)>,
+    trials: usize,
+    files: Option<RunFiles>,
     diags: Diagnostics,
     rejected: usize,
     rejected_diagnostics: usize,
@@ -105,10 +139,39 @@ struct Played {
     wall: Duration,
 }
 
+impl Played {
+    /// A trial ended: its outcome line now, its row once its diagnostics are in.
+    fn trial_ended(&mut self, exp: &Experiment, trial: PlayedTrial) -> Result<(), NodeError> {
+        if let Some(files) = &mut self.files {
+            files.outcomes.append(&outcome_line(&trial)).map_err(|e| NodeError::Io(e.to_string()))?;
+        }
+        self.trials += 1;
+        self.unwritten.push_back((trial, Instant::now()));
+        self.write_rows(exp, false)
+    }
+
+    /// Writes, in trial order, the rows whose diagnostics are complete or whose grace has
+    /// passed (every row when `all`).
+    fn write_rows(&mut self, exp: &Experiment, all: bool) -> Result<(), NodeError> {
+        while let Some((trial, ended)) = self.unwritten.front() {
+            if !(all || self.diags.is_complete(trial) || ended.elapsed() > ROW_GRACE) {
+                break;
+            }
+            if let Some(files) = &mut self.files {
+                files.trials.append(&self.diags.row(exp, trial)).map_err(|e| NodeError::Io(e.to_string()))?;
+            }
+            self.unwritten.pop_front();
+        }
+        Ok(())
+    }
+}
+
 /// Runs the world for every run and trial of the experiment in `--params-file`.
 pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let cfg = NodeConfig::<WorldParams>::from_ros_args(args)?;
     let (params, exp) = (&cfg.params, &cfg.experiment.experiment);
+    // Refuse a directory that holds a run before anything starts.
+    let files = params.out.as_deref().map(RunFiles::create).transpose()?;
     let (_context, mut node) = make_node(args, "maze_world")?;
     let io = WorldIo::new(&mut node, args, exp.seats())?;
     // SIGINT (Ctrl-C) and SIGTERM stop the run after writing the complete trials.
@@ -140,7 +203,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
             )));
         }
         log::info!("{}: both agents matched, starting {} runs x {} trials", exp.name, exp.runs, exp.trials);
-        let played = play(exp, params, &io, &mut signals).await?;
+        let played = play(exp, (params, files), &io, &mut signals).await?;
         finish(exp, params, &io, played).await
     }))
 }
@@ -148,7 +211,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
 /// Plays the session until its last trial, or until a signal.
 async fn play(
     exp: &Experiment,
-    params: &WorldParams,
+    (params, files): (&WorldParams, Option<RunFiles>),
     io: &WorldIo,
     signals: &mut Signals,
 ) -> Result<Played, NodeError> {
@@ -156,7 +219,9 @@ async fn play(
     let draws = SeededDraws::new(exp.seed, Stream::World);
     let (mut machine, first) = WorldMachine::new(exp, (1, exp.runs as u32), draws)?;
     let mut played = Played {
-        trials: Vec::new(),
+        unwritten: Default::default(),
+        trials: 0,
+        files,
         diags: Diagnostics::new(exp),
         rejected: 0,
         rejected_diagnostics: 0,
@@ -182,15 +247,15 @@ async fn play(
                     }
                     Step::TimedOut => machine.time_out()?,
                     Step::Interrupted => {
-                        log::warn!("interrupted at {}: writing the {} complete trials", state.key, played.trials.len());
+                        log::warn!("interrupted at {}: keeping the {} complete trials", state.key, played.trials);
                         break;
                     }
                 }
             }
             WorldOutput::TrialOver { end, paths, next } => {
                 io.outcome.publish(boundary::outcome(&end, now_stamp())).map_err(|e| io_err(&e))?;
-                played.trials.push(PlayedTrial::new(&end, paths));
                 played.rejected_diagnostics += io.drain_diagnostics(&session, &mut played.diags);
+                played.trial_ended(exp, PlayedTrial::new(&end, paths))?;
                 match next {
                     Some(state) => WorldOutput::Step(state),
                     None => break,
@@ -265,23 +330,18 @@ async fn finish(exp: &Experiment, params: &WorldParams, io: &WorldIo, mut played
     // Diagnostics may trail the last actions (a repaired sample): the agents linger for
     // DELIVERY_GRACE, so wait at most twice that.
     let until = Instant::now() + 2 * super::DELIVERY_GRACE;
-    while !played.diags.complete(&played.trials) && Instant::now() < until {
+    while played.unwritten.iter().any(|(t, _)| !played.diags.is_complete(t)) && Instant::now() < until {
         played.rejected_diagnostics += io.drain_diagnostics(&session, &mut played.diags);
+        played.write_rows(exp, false)?;
         smol::Timer::after(Duration::from_millis(5)).await;
     }
+    played.write_rows(exp, true)?;
     if played.rejected_diagnostics > 0 {
         log::warn!("rejected {} malformed diagnostics", played.rejected_diagnostics);
     }
     if let Some(dir) = &params.out {
-        let (csv, outcomes) = played.diags.rows(exp, &played.trials);
-        let write = |name: &str, text: &str| {
-            std::fs::write(dir.join(name), text)
-                .map_err(|e| NodeError::Io(format!("{}: {e}", dir.join(name).display())))
-        };
-        std::fs::create_dir_all(dir).map_err(|e| NodeError::Io(format!("{}: {e}", dir.display())))?;
-        write("trials.csv", &csv)?;
-        write("outcomes.csv", &outcomes)?;
-        write("timing.txt", &timing)?;
+        let path = dir.join("timing.txt");
+        std::fs::write(&path, &timing).map_err(|e| NodeError::Io(format!("{}: {e}", path.display())))?;
     }
     // Let the last outcome reach the agents before the participant goes away.
     super::linger_for_delivery().await;

@@ -93,6 +93,11 @@ impl<'e, D: DrawSource> AgentSeat<'e, D> {
         self.protocol.is_done()
     }
 
+    /// The trial being played.
+    pub fn playing(&self) -> Option<TrialKey> {
+        self.protocol.current()
+    }
+
     /// Inputs ignored as stale, duplicate or out of order.
     pub fn ignored(&self) -> usize {
         self.protocol.ignored

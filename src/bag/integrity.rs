@@ -1,0 +1,161 @@
+//! Integrity of an MCAP file before anything reads its messages (issue 9): the magic, every
+//! record's length (a record may not claim more bytes than the file holds), the data-section
+//! CRC of the data end record and the summary CRC of the footer. Chunk CRCs are checked by the
+//! reader as it opens each chunk (`mcap::read::Options::ValidateChunkCrcs`). Pure: bytes in,
+//! findings out.
+
+/// The leading and trailing magic of an MCAP file.
+pub const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
+
+const DATA_END: u8 = 0x0F;
+const FOOTER: u8 = 0x02;
+/// Opcode, length, and the footer's summary start, summary-offset start and CRC.
+const FOOTER_LEN: usize = 1 + 8 + 8 + 8 + 4;
+
+/// What the check found.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Findings {
+    /// The first record that does not fit in the file, if any: its byte offset (a writer killed
+    /// mid-write, or a file cut short). Everything before it is readable.
+    pub truncated_at: Option<u64>,
+    /// Whether the file ends with a footer and the trailing magic (a finished or checkpointed
+    /// file does).
+    pub has_footer: bool,
+}
+
+/// Damage that makes a file unusable as it is.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum Damage {
+    /// Not an MCAP file at all.
+    #[error("not an MCAP file: {0}")]
+    NotMcap(String),
+    /// A stored CRC does not match the bytes it covers.
+    #[error("{what} CRC mismatch: stored {stored:#010x}, computed {computed:#010x} over bytes {from}..{to}")]
+    Crc {
+        /// Which CRC.
+        what: &'static str,
+        /// As stored in the file.
+        stored: u32,
+        /// As computed from the bytes.
+        computed: u32,
+        /// First byte covered.
+        from: u64,
+        /// Byte after the last one covered.
+        to: u64,
+    },
+}
+
+fn u64_at(bytes: &[u8], at: usize) -> Option<u64> {
+    bytes.get(at..at + 8).and_then(|b| b.try_into().ok()).map(u64::from_le_bytes)
+}
+
+fn u32_at(bytes: &[u8], at: usize) -> Option<u32> {
+    bytes.get(at..at + 4).and_then(|b| b.try_into().ok()).map(u32::from_le_bytes)
+}
+
+/// Checks `bytes` as an MCAP file; a CRC mismatch or a wrong magic is [`Damage`].
+pub fn check(bytes: &[u8]) -> Result<Findings, Damage> {
+    if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
+        let what = if bytes.is_empty() {
+            "empty".to_string()
+        } else {
+            format!("{} bytes without the MCAP magic", bytes.len())
+        };
+        return Err(Damage::NotMcap(what));
+    }
+    let mut at = MAGIC.len();
+    let mut truncated_at = None;
+    let mut data_end = None;
+    while at < bytes.len() {
+        let (Some(&opcode), Some(length)) = (bytes.get(at), u64_at(bytes, at + 1)) else {
+            truncated_at = Some(at as u64);
+            break;
+        };
+        let end = (at as u64).checked_add(9).and_then(|e| e.checked_add(length)).filter(|&e| e <= bytes.len() as u64);
+        let Some(end) = end else {
+            truncated_at = Some(at as u64);
+            break;
+        };
+        if opcode == DATA_END {
+            data_end = Some((at, u32_at(bytes, at + 9)));
+            break;
+        }
+        at = end as usize;
+    }
+    if let Some((at, Some(stored))) = data_end {
+        let computed = crc32fast::hash(&bytes[..at]);
+        if stored != 0 && stored != computed {
+            return Err(Damage::Crc { what: "data section", stored, computed, from: 0, to: at as u64 });
+        }
+    }
+    let has_footer = truncated_at.is_none() && data_end.is_some() && footer_checks(bytes)?;
+    Ok(Findings { truncated_at, has_footer })
+}
+
+/// Checks the footer's summary CRC; false when there is no footer.
+fn footer_checks(bytes: &[u8]) -> Result<bool, Damage> {
+    let n = bytes.len();
+    if n < MAGIC.len() + FOOTER_LEN || &bytes[n - MAGIC.len()..] != MAGIC {
+        return Ok(false);
+    }
+    let footer = n - MAGIC.len() - FOOTER_LEN;
+    if bytes[footer] != FOOTER || u64_at(bytes, footer + 1) != Some(20) {
+        return Ok(false);
+    }
+    let summary_start = u64_at(bytes, footer + 9).unwrap_or(0) as usize;
+    let Some(stored) = u32_at(bytes, footer + FOOTER_LEN - 4) else { return Ok(false) };
+    let from = if summary_start == 0 || summary_start > footer { footer } else { summary_start };
+    let computed = crc32fast::hash(&bytes[from..footer + FOOTER_LEN - 4]);
+    if stored != 0 && stored != computed {
+        let to = (footer + FOOTER_LEN - 4) as u64;
+        return Err(Damage::Crc { what: "summary", stored, computed, from: from as u64, to });
+    }
+    Ok(true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small complete bag written by our writer.
+    fn bag_bytes() -> Vec<u8> {
+        let dir = std::env::temp_dir().join(format!("ii-integrity-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut bag = crate::bag::BagWriter::create(&dir, Default::default()).unwrap();
+        for i in 0..20u64 {
+            bag.write("/world/parameters", i, &crate::interface::StdString { data: format!("x{i}") }).unwrap();
+        }
+        bag.finish().unwrap();
+        std::fs::read(dir.join("bag_0.mcap")).unwrap()
+    }
+
+    #[test]
+    fn a_complete_file_passes_and_every_flipped_bit_or_cut_is_found() {
+        let bytes = bag_bytes();
+        assert_eq!(check(&bytes), Ok(Findings { truncated_at: None, has_footer: true }));
+        // Flip one bit in every byte after the magic: each is a CRC mismatch, a record that no
+        // longer fits (truncated) or a broken footer, never accepted as a complete, intact
+        // file. The one exception is the data end record's length, which no CRC covers and no
+        // reader needs (the summary is found from the footer).
+        let data_end = (MAGIC.len()..bytes.len()).find(|&i| bytes[i] == DATA_END && u64_at(&bytes, i + 1) == Some(4));
+        let harmless = data_end.map_or(0..0, |at| at + 1..at + 9);
+        for i in (MAGIC.len()..bytes.len() - MAGIC.len()).filter(|i| !harmless.contains(i)) {
+            let mut b = bytes.clone();
+            b[i] ^= 0x10;
+            let ok = matches!(check(&b), Ok(Findings { truncated_at: None, has_footer: true }));
+            assert!(!ok, "a flipped bit at byte {i} of {} went unnoticed", bytes.len());
+        }
+        for cut in [MAGIC.len() + 3, bytes.len() / 2, bytes.len() - 1] {
+            let f = check(&bytes[..cut]).unwrap();
+            assert!(f.truncated_at.is_some() || !f.has_footer, "cut at {cut}: {f:?}");
+        }
+        assert!(matches!(check(b""), Err(Damage::NotMcap(_))));
+        assert!(matches!(check(b"\x89MCAP0\r"), Err(Damage::NotMcap(_))));
+        assert!(matches!(check(b"junk junk junk"), Err(Damage::NotMcap(_))));
+        // A record claiming more bytes than there are is a truncation, not an allocation.
+        let mut huge = bytes[..MAGIC.len()].to_vec();
+        huge.extend_from_slice(&[0x01]);
+        huge.extend_from_slice(&u64::MAX.to_le_bytes());
+        assert_eq!(check(&huge).unwrap().truncated_at, Some(8));
+    }
+}
