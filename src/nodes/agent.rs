@@ -30,7 +30,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let actions = publisher(&mut node, args, topics::ACTION)?;
     let diagnostics = publisher(&mut node, args, topics::diagnostics(seat))?;
     let executor = smol::Executor::new();
-    executor.spawn(node.spinner().map_err(|e| NodeError::Io(e.to_string()))?.spin()).detach();
+    super::spin(&executor, &mut node, args)?;
     let receding = exp.variant.policy_filter == crate::engine::PolicyFilter::RecedingHorizon;
     let ids: Vec<u16> = crate::maze::policies::planning_library(&exp.plans, receding).iter().map(|p| p.id).collect();
     smol::block_on(executor.run(async {

@@ -6,6 +6,7 @@ pub mod agent;
 pub mod recorder;
 pub mod replay;
 pub mod rosout;
+pub mod watchdog;
 pub mod world;
 
 use crate::error::NodeError;
@@ -64,6 +65,16 @@ pub fn make_node(args: &RosArgs, default_name: &str) -> Result<(Context, Node), 
     let node = context.new_node(node_name, NodeOptions::new().enable_rosout(true)).map_err(|e| setup(&e))?;
     rosout::attach(&node);
     Ok((context, node))
+}
+
+/// Starts the node's spinner and its watchdog (a dead participant ends the node, status 3)
+/// on `executor`.
+pub fn spin(executor: &smol::Executor<'_>, node: &mut Node, args: &RosArgs) -> Result<(), NodeError> {
+    let name = node.fully_qualified_name().rsplit('/').next().unwrap_or("node").to_string();
+    let watchdog = watchdog::Watchdog::new(node, args, &name)?;
+    executor.spawn(node.spinner().map_err(|e| NodeError::Io(e.to_string()))?.spin()).detach();
+    executor.spawn(watchdog.run()).detach();
+    Ok(())
 }
 
 /// The DDS topic for message type `T` at `topic` (remapped, relative to the namespace).

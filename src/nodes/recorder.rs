@@ -94,7 +94,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     // SIGINT (Ctrl-C) and SIGTERM end the recording cleanly, with nothing received lost.
     let mut signals = Signals::new([Signal::Int, Signal::Term]).map_err(|e| io(&e))?;
     let executor = smol::Executor::new();
-    executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
+    super::spin(&executor, &mut node, args)?;
     let expected = exp.runs * exp.trials;
     smol::block_on(executor.run(async {
         let stopped = std::cell::Cell::new(None);

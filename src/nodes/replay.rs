@@ -195,7 +195,6 @@ fn republish(
     args: &RosArgs,
 ) -> Result<ReplayReport, NodeError> {
     let (_context, mut node) = make_node(args, "bag_replay")?;
-    let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
     let mut publishers: std::collections::BTreeMap<String, Option<Box<dyn Republish>>> = Default::default();
     for m in messages {
         if !publishers.contains_key(m.topic()) {
@@ -207,7 +206,7 @@ fn republish(
         }
     }
     let executor = smol::Executor::new();
-    executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
+    super::spin(&executor, &mut node, args)?;
     smol::block_on(executor.run(async {
         let ready = wait_until(opts.discovery_timeout, || {
             publishers.values().flatten().all(|p| p.readers(&node) >= opts.readers)
@@ -314,7 +313,7 @@ fn play_seat(
     let params = subscription(&mut node, args, topics::PARAMETERS)?;
     let actions = publisher(&mut node, args, topics::ACTION)?;
     let executor = smol::Executor::new();
-    executor.spawn(node.spinner().map_err(|e| io(&e))?.spin()).detach();
+    super::spin(&executor, &mut node, args)?;
     smol::block_on(executor.run(async {
         let matched = wait_until(opts.discovery_timeout, || {
             actions.get_subscription_count(&node) >= 1 && states.get_publisher_count(&node) >= 1

@@ -177,7 +177,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     // SIGINT (Ctrl-C) and SIGTERM stop the run after writing the complete trials.
     let mut signals = Signals::new([Signal::Int, Signal::Term]).map_err(|e| NodeError::Io(e.to_string()))?;
     let executor = smol::Executor::new();
-    executor.spawn(node.spinner().map_err(|e| NodeError::Io(e.to_string()))?.spin()).detach();
+    super::spin(&executor, &mut node, args)?;
     smol::block_on(executor.run(async {
         io.publish_latched(&cfg.experiment)?;
         // Wait on discovery, not on sleeps: every agent reads state and outcome, and writes actions.
@@ -302,21 +302,37 @@ async fn collect_actions<D: crate::dyad::DrawSource>(
             },
         )
         .await;
-        let received = match next {
-            Wake::Received(r) => r,
-            Wake::Timeout => return Step::TimedOut,
+        match next {
+            Wake::Received(r) => take_action(machine, session, r, rejected),
+            // Actions may wait in the reader when the deadline fires (this process was stopped
+            // and resumed): take them before blaming the seats.
+            Wake::Timeout => {
+                while let Ok(Some(r)) = io.actions.take() {
+                    take_action(machine, session, Ok::<_, std::convert::Infallible>(r), rejected);
+                }
+                return if machine.all_answered() { Step::Answered } else { Step::TimedOut };
+            }
             Wake::Signal => return Step::Interrupted,
-        };
-        let checked = received
-            .map_err(|e| format!("unreadable action: {e:?}"))
-            .and_then(|(m, _)| SeatAction::try_from((&m, session)).map_err(|e| format!("action: {e}")))
-            .and_then(|a| machine.on_action(&a).map_err(|r| r.describe(&a, machine.playing())));
-        if let Err(why) = checked {
-            *rejected += 1;
-            log_rejection(*rejected, &why);
         }
     }
     Step::Answered
+}
+
+/// Checks a received action and hands it to the machine; a rejection is counted and logged.
+fn take_action<D: crate::dyad::DrawSource, E: std::fmt::Debug>(
+    machine: &mut WorldMachine<'_, D>,
+    session: &Session<'_>,
+    received: Result<(AgentAction, ros2_client::MessageInfo), E>,
+    rejected: &mut usize,
+) {
+    let checked = received
+        .map_err(|e| format!("unreadable action: {e:?}"))
+        .and_then(|(m, _)| SeatAction::try_from((&m, session)).map_err(|e| format!("action: {e}")))
+        .and_then(|a| machine.on_action(&a).map_err(|r| r.describe(&a, machine.playing())));
+    if let Err(why) = checked {
+        *rejected += 1;
+        log_rejection(*rejected, &why);
+    }
 }
 
 /// Waits for trailing diagnostics, writes the outputs and lingers for delivery.
