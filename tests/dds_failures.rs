@@ -188,3 +188,40 @@ fn a_killed_world_leaves_every_completed_trial_and_the_agents_leave_when_it_is_g
     assert_eq!(wait(&mut again, Duration::from_secs(10)).code(), Some(2));
     assert_eq!(std::fs::read_to_string(out.join("world/trials.csv")).unwrap(), played, "untouched");
 }
+
+#[test]
+fn a_second_agent_for_a_held_seat_changes_nothing() {
+    assert_isolated();
+    let domain = 107;
+    let out = std::env::temp_dir().join(format!("ii-dup-agent-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let p = |s: &str| s.to_string();
+    let common = [p("runs:=1"), p("trials:=16")];
+    let with = |extra: &[&str]| common.iter().cloned().chain(extra.iter().map(|s| s.to_string())).collect::<Vec<_>>();
+    let mut nodes = Killer(vec![
+        node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=white"])),
+        node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=grey"])),
+        node(
+            env!("CARGO_BIN_EXE_world_node"),
+            domain,
+            &with(&["step_period:=0.03", "step_timeout:=5.0", &format!("out:={}", out.join("world").display())]),
+        ),
+    ]);
+    wait_until_started(&mut nodes.0[2]);
+    std::thread::sleep(Duration::from_millis(800));
+    // A second white agent, on another seed, joins mid-session; while the first is paused its
+    // answers come first, and the world refuses them: the seat is held.
+    nodes.0.push(node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=white", "seed:=77"])));
+    std::thread::sleep(Duration::from_millis(1500));
+    let pid = nodes.0[0].id().to_string();
+    assert!(Command::new("kill").args(["-STOP", &pid]).status().unwrap().success());
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(Command::new("kill").args(["-CONT", &pid]).status().unwrap().success());
+    assert!(wait(&mut nodes.0[2], Duration::from_secs(90)).success());
+    let timing = std::fs::read_to_string(out.join("world/timing.txt")).unwrap();
+    let not_owner: u64 = timing.lines().find_map(|l| l.strip_prefix("rejected_not_owner ")?.parse().ok()).unwrap();
+    assert!(not_owner > 0, "the second agent never came first: {timing}");
+    let offline =
+        common::dds::offline_trials(&root().join("config/sim2_leader_red.yaml"), "1", "16", &out.join("offline"));
+    assert_eq!(std::fs::read_to_string(out.join("world/trials.csv")).unwrap(), offline);
+}

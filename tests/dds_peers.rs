@@ -165,6 +165,42 @@ fn world_states_that_are_not_the_worlds_leave_the_run_unchanged() {
     assert_eq!(std::fs::read_to_string(out.join("trials.csv")).unwrap(), offline, "the forged states changed the run");
 }
 
+/// Stops `child` for `pause` (SIGSTOP, then SIGCONT).
+fn pause(child: &Child, pause: Duration) {
+    let pid = child.id().to_string();
+    assert!(std::process::Command::new("kill").args(["-STOP", &pid]).status().unwrap().success());
+    std::thread::sleep(pause);
+    assert!(std::process::Command::new("kill").args(["-CONT", &pid]).status().unwrap().success());
+}
+
+#[test]
+fn a_seat_has_one_owner_and_an_impostor_is_rejected() {
+    start_isolated_check();
+    let domain = 77;
+    let out = std::env::temp_dir().join(format!("ii-peers-impostor-{}", std::process::id()));
+    // From trial 2 on, the impostor answers every state for white with a wait, from its own
+    // writer. The white agent took the seat at trial 1; while it is paused for 0.3 s the
+    // impostor's answers come first, and the world refuses them because the seat is held.
+    let mut all = Killer(vec![peer(domain, &["impostor", "--seat", "white", "--from-trial", "2", "--timeout", "12"])]);
+    std::thread::sleep(Duration::from_millis(1000));
+    let common = [p("runs:=1"), p("trials:=12")];
+    spawn_agents(&mut all, domain, &common);
+    let mut world = common.to_vec();
+    world.extend([format!("out:={}", out.display()), p("step_period:=0.03"), p("step_timeout:=5.0")]);
+    all.0.push(rust_node(env!("CARGO_BIN_EXE_world_node"), domain, &world));
+    std::thread::sleep(Duration::from_millis(2500));
+    pause(&all.0[1], Duration::from_millis(300));
+    for c in all.0.iter_mut().skip(1) {
+        finish(c, Duration::from_secs(60));
+    }
+    finish(&mut all.0[0], Duration::from_secs(30));
+    let timing = std::fs::read_to_string(out.join("timing.txt")).unwrap();
+    let not_owner: u64 = timing.lines().find_map(|l| l.strip_prefix("rejected_not_owner ")?.parse().ok()).unwrap();
+    assert!(not_owner > 0, "the impostor never came first: {timing}");
+    let offline = offline_trials(&root().join("config/sim2_leader_red.yaml"), "1", "12", &out.join("offline"));
+    assert_eq!(std::fs::read_to_string(out.join("trials.csv")).unwrap(), offline, "the impostor changed the run");
+}
+
 fn seat_run(domain: u16, path: &str, partner: &str, tag: &str) -> Vec<Vec<String>> {
     let out = std::env::temp_dir().join(format!("ii-peers-{tag}-{}", std::process::id()));
     let mut all =

@@ -17,7 +17,7 @@ use crate::interface::{from_core, AgentAction, AgentDiagnostics, MazeLayout, Tri
 use crate::maze::Seat;
 use crate::output::run_files::AppendFile;
 use crate::output::trials_csv;
-use crate::protocol::{SeatAction, StepState, WorldMachine, WorldOutput};
+use crate::protocol::{Origin, SeatAction, StepState, WorldMachine, WorldOutput};
 use crate::ros_args::RosArgs;
 use async_signal::{Signal, Signals};
 use futures::{FutureExt as _, StreamExt as _};
@@ -126,6 +126,13 @@ impl RunFiles {
 /// (a seat that publishes none: a replayed participant, a person).
 const ROW_GRACE: Duration = Duration::from_secs(5);
 
+/// Actions rejected: all, and those from a writer that does not hold the seat.
+#[derive(Debug, Default)]
+struct Rejected {
+    all: usize,
+    not_owner: usize,
+}
+
 /// What a session of the world played and measured.
 struct Played {
     /// Trials whose `trials.csv` row is not written yet, with when they ended.
@@ -133,7 +140,7 @@ struct Played {
     trials: usize,
     files: Option<RunFiles>,
     diags: Diagnostics,
-    rejected: usize,
+    rejected: Rejected,
     rejected_diagnostics: usize,
     round_trips: Vec<Duration>,
     wall: Duration,
@@ -223,7 +230,7 @@ async fn play(
         trials: 0,
         files,
         diags: Diagnostics::new(exp),
-        rejected: 0,
+        rejected: Rejected::default(),
         rejected_diagnostics: 0,
         round_trips: Vec::new(),
         wall: Duration::ZERO,
@@ -282,7 +289,7 @@ async fn collect_actions<D: crate::dyad::DrawSource>(
     io: &WorldIo,
     step_timeout: Duration,
     signals: &mut Signals,
-    rejected: &mut usize,
+    rejected: &mut Rejected,
 ) -> Step {
     enum Wake<T> {
         Received(T),
@@ -323,23 +330,33 @@ fn take_action<D: crate::dyad::DrawSource, E: std::fmt::Debug>(
     machine: &mut WorldMachine<'_, D>,
     session: &Session<'_>,
     received: Result<(AgentAction, ros2_client::MessageInfo), E>,
-    rejected: &mut usize,
+    rejected: &mut Rejected,
 ) {
     let checked = received
-        .map_err(|e| format!("unreadable action: {e:?}"))
-        .and_then(|(m, _)| SeatAction::try_from((&m, session)).map_err(|e| format!("action: {e}")))
-        .and_then(|a| machine.on_action(&a).map_err(|r| r.describe(&a, machine.playing())));
-    if let Err(why) = checked {
-        *rejected += 1;
-        log_rejection(*rejected, &why);
+        .map_err(|e| (None, format!("unreadable action: {e:?}")))
+        .and_then(|(m, info)| {
+            let origin = Origin(info.publisher_gid().to_bytes16());
+            SeatAction::try_from((&m, session)).map(|a| (a, origin)).map_err(|e| (None, format!("action: {e}")))
+        })
+        .and_then(|(a, origin)| {
+            machine.on_action(&a, origin).map_err(|r| (Some(r), r.describe(&a, machine.playing())))
+        });
+    if let Err((why, said)) = checked {
+        rejected.all += 1;
+        rejected.not_owner += usize::from(why == Some(crate::protocol::Rejection::NotOwner));
+        log_rejection(rejected.all, &said);
     }
 }
 
 /// Waits for trailing diagnostics, writes the outputs and lingers for delivery.
 async fn finish(exp: &Experiment, params: &WorldParams, io: &WorldIo, mut played: Played) -> Result<(), NodeError> {
     let session = Session::of(exp);
-    if played.rejected > 0 {
-        log::warn!("rejected {} invalid, stale or duplicate actions", played.rejected);
+    if played.rejected.all > 0 {
+        log::warn!(
+            "rejected {} invalid, stale, duplicate or foreign actions ({} from writers not holding the seat)",
+            played.rejected.all,
+            played.rejected.not_owner
+        );
     }
     let timing = timing_report(&mut played);
     log::info!("{}", timing.replace('\n', "  "));
@@ -373,12 +390,13 @@ fn timing_report(played: &mut Played) -> String {
         trips.get(i).copied().unwrap_or_default().as_secs_f64() * 1e6
     };
     format!(
-        "steps {}\nstep_round_trip_median_us {:.1}\nstep_round_trip_p90_us {:.1}\nstep_round_trip_max_us {:.1}\nwall_after_discovery_s {:.3}\nrejected_actions {}\n",
+        "steps {}\nstep_round_trip_median_us {:.1}\nstep_round_trip_p90_us {:.1}\nstep_round_trip_max_us {:.1}\nwall_after_discovery_s {:.3}\nrejected_actions {}\nrejected_not_owner {}\n",
         trips.len(),
         at(0.5),
         at(0.9),
         trips.last().copied().unwrap_or_default().as_secs_f64() * 1e6,
         played.wall.as_secs_f64(),
-        played.rejected
+        played.rejected.all,
+        played.rejected.not_owner
     )
 }

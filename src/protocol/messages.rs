@@ -70,6 +70,16 @@ pub struct SeatAction {
     pub predicted_other: Option<Move>,
 }
 
+/// Who sent an action: its DDS writer's GUID over the wire, [`Origin::LOCAL`] in one process.
+/// The world binds each seat to the origin that took it (issue 9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Origin(pub [u8; 16]);
+
+impl Origin {
+    /// Every seat of an offline run.
+    pub const LOCAL: Origin = Origin([0; 16]);
+}
+
 /// Why a trial failed besides missing the joint goal.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum FailReason {

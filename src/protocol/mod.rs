@@ -18,7 +18,7 @@ mod seat_protocol;
 mod world_machine;
 
 pub use agent_seat::{AgentReply, AgentSeat};
-pub use messages::{FailReason, SeatAction, StepKey, StepState, TrialEnd, TrialKey};
+pub use messages::{FailReason, Origin, SeatAction, StepKey, StepState, TrialEnd, TrialKey};
 pub use offline::run_trials;
 pub use seat_protocol::{SeatInput, SeatProtocol, SeatTurn, MAX_PENDING};
 pub use world_machine::{Rejection, WorldMachine, WorldOutput};

@@ -3,7 +3,7 @@
 //! `simulate`, the batch and the golden-trace replay all run through here.
 
 use super::agent_seat::{AgentReply, AgentSeat};
-use super::messages::TrialEnd;
+use super::messages::{Origin, TrialEnd};
 use super::seat_protocol::SeatInput;
 use super::world_machine::{WorldMachine, WorldOutput};
 use crate::dyad::{DrawSource, Experiment, Stream, TrialPlay, TrialRecord};
@@ -25,7 +25,9 @@ pub fn run_trials<D: DrawSource>(
         for seat in seats.iter_mut() {
             for reply in seat.on_input(SeatInput::State(state.clone()))? {
                 if let AgentReply::Act { action, .. } = reply {
-                    world.on_action(&action).map_err(|r| SimError::Draw(r.describe(&action, world.playing())))?;
+                    world
+                        .on_action(&action, Origin::LOCAL)
+                        .map_err(|r| SimError::Draw(r.describe(&action, world.playing())))?;
                 }
             }
         }

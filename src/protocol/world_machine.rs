@@ -3,7 +3,7 @@
 //! outcome and show the next trial's first state. A driver publishes what it returns, feeds
 //! it the actions it receives and tells it when a step's time limit has passed.
 
-use super::messages::{FailReason, SeatAction, StepKey, StepState, TrialEnd, TrialKey};
+use super::messages::{FailReason, Origin, SeatAction, StepKey, StepState, TrialEnd, TrialKey};
 use crate::dyad::world::World;
 use crate::dyad::{DrawSource, Experiment, TrialResult};
 use crate::error::SimError;
@@ -35,6 +35,9 @@ pub enum Rejection {
     Duplicate,
     /// The session is over.
     Finished,
+    /// The seat is held by another writer (the first that answered for it, until it misses a
+    /// step).
+    NotOwner,
 }
 
 impl Rejection {
@@ -43,6 +46,9 @@ impl Rejection {
         match (self, playing) {
             (Rejection::Stale, Some(p)) => format!("{}: an action for {} while {p} is played", action.seat, action.key),
             (Rejection::Duplicate, _) => format!("{}: a second action for {}", action.seat, action.key),
+            (Rejection::NotOwner, _) => {
+                format!("{}: an action for {} from a writer that does not hold the seat", action.seat, action.key)
+            }
             _ => format!("{}: an action for {} after the session", action.seat, action.key),
         }
     }
@@ -57,6 +63,8 @@ pub struct WorldMachine<'e, D> {
     key: StepKey,
     world: World,
     answers: Vec<Option<Move>>,
+    /// Who holds each seat: the first origin that answered for it, until it misses a step.
+    owners: Vec<Option<Origin>>,
     paths: Vec<Vec<Cell>>,
     finished: bool,
 }
@@ -73,6 +81,7 @@ impl<'e, D: DrawSource> WorldMachine<'e, D> {
             key: StepKey { trial: TrialKey::new(runs.0, 1), step: 1 },
             world: World::new(&exp.maze, &starts),
             answers: vec![None; starts.len()],
+            owners: vec![None; starts.len()],
             paths: Vec::new(),
             finished: runs.0 > runs.1,
         };
@@ -99,8 +108,9 @@ impl<'e, D: DrawSource> WorldMachine<'e, D> {
         }
     }
 
-    /// Takes `action` if it is the first one of its seat for the step being played.
-    pub fn on_action(&mut self, action: &SeatAction) -> Result<(), Rejection> {
+    /// Takes `action` from `origin` if it is the first one of its seat for the step being
+    /// played and `origin` holds the seat (or it is free: then `origin` takes it).
+    pub fn on_action(&mut self, action: &SeatAction, origin: Origin) -> Result<(), Rejection> {
         if self.finished {
             return Err(Rejection::Finished);
         }
@@ -108,10 +118,14 @@ impl<'e, D: DrawSource> WorldMachine<'e, D> {
             return Err(Rejection::Stale);
         }
         let i = self.exp.seats().iter().position(|&s| s == action.seat).ok_or(Rejection::Stale)?;
+        if self.owners[i].is_some_and(|o| o != origin) {
+            return Err(Rejection::NotOwner);
+        }
         match &mut self.answers[i] {
             Some(_) => Err(Rejection::Duplicate),
             slot => {
                 *slot = Some(action.r#move);
+                self.owners[i] = Some(origin);
                 Ok(())
             }
         }
@@ -150,9 +164,15 @@ impl<'e, D: DrawSource> WorldMachine<'e, D> {
         Ok(WorldOutput::Step(self.state()))
     }
 
-    /// The step's time limit passed: the trial fails, naming the seats that did not answer.
+    /// The step's time limit passed: the trial fails, naming the seats that did not answer,
+    /// and those seats are free for whoever answers for them next.
     pub fn time_out(&mut self) -> Result<WorldOutput, SimError> {
         let missing = self.missing();
+        for (owner, answer) in self.owners.iter_mut().zip(&self.answers) {
+            if answer.is_none() {
+                *owner = None;
+            }
+        }
         self.end_trial(self.key.step as usize - 1, Some(FailReason::Timeout(missing)))
     }
 
@@ -227,22 +247,27 @@ mod tests {
         assert_eq!(first.cells, starts(&exp));
         assert_eq!(first.last_moves, [None, None]);
         let later = StepKey { step: 2, ..first.key };
-        assert_eq!(world.on_action(&act(Seat::White, later, Move::Up)), Err(Rejection::Stale));
-        assert_eq!(world.on_action(&act(Seat::White, first.key, Move::Up)), Ok(()));
-        assert_eq!(world.on_action(&act(Seat::White, first.key, Move::Down)), Err(Rejection::Duplicate));
+        assert_eq!(world.on_action(&act(Seat::White, later, Move::Up), Origin::LOCAL), Err(Rejection::Stale));
+        assert_eq!(world.on_action(&act(Seat::White, first.key, Move::Up), Origin::LOCAL), Ok(()));
+        assert_eq!(world.on_action(&act(Seat::White, first.key, Move::Down), Origin::LOCAL), Err(Rejection::Duplicate));
         assert_eq!(world.missing(), [Seat::Grey]);
         assert!(!world.all_answered() && world.advance().is_err());
-        world.on_action(&act(Seat::Grey, first.key, Move::Wait)).unwrap();
+        world.on_action(&act(Seat::Grey, first.key, Move::Wait), Origin::LOCAL).unwrap();
         let WorldOutput::Step(second) = world.advance().unwrap() else { panic!("the trial went on") };
         assert_eq!(second.key, later);
         assert_eq!(second.last_moves, [Some(Move::Up), Some(Move::Wait)]);
-        world.on_action(&act(Seat::Grey, later, Move::Wait)).unwrap();
+        world.on_action(&act(Seat::Grey, later, Move::Wait), Origin::LOCAL).unwrap();
         let WorldOutput::TrialOver { end, paths, next } = world.time_out().unwrap() else { panic!("the trial ended") };
         assert_eq!(
             (end.result, end.steps, end.reason),
             (TrialResult::Fail, 1, Some(FailReason::Timeout(vec![Seat::White])))
         );
         assert_eq!(paths.iter().map(Vec::len).collect::<Vec<_>>(), [2, 2]);
+        // White missed the step: its seat is free; grey's stays with its writer.
+        let next_key = next.as_ref().unwrap().key;
+        let other = Origin([7; 16]);
+        assert_eq!(world.on_action(&act(Seat::Grey, next_key, Move::Wait), other), Err(Rejection::NotOwner));
+        assert_eq!(world.on_action(&act(Seat::White, next_key, Move::Wait), other), Ok(()));
         let next = next.unwrap();
         assert_eq!((next.key.trial, next.key.step, next.cells.clone()), (TrialKey::new(1, 2), 1, starts(&exp)));
     }
@@ -254,7 +279,7 @@ mod tests {
         assert_eq!(state.key.trial, TrialKey::new(2, 1));
         let end = loop {
             for &seat in exp.seats() {
-                world.on_action(&act(seat, state.key, Move::Wait)).unwrap();
+                world.on_action(&act(seat, state.key, Move::Wait), Origin::LOCAL).unwrap();
             }
             match world.advance().unwrap() {
                 WorldOutput::Step(s) => state = s,
@@ -266,6 +291,6 @@ mod tests {
         };
         assert_eq!((end.steps, end.result, end.reason), (exp.horizon(), TrialResult::Fail, None));
         assert_eq!(world.playing(), None);
-        assert_eq!(world.on_action(&act(Seat::White, state.key, Move::Wait)), Err(Rejection::Finished));
+        assert_eq!(world.on_action(&act(Seat::White, state.key, Move::Wait), Origin::LOCAL), Err(Rejection::Finished));
     }
 }

@@ -6,6 +6,8 @@
                                 path (then wait), print the outcomes as JSON
   garbage --seat white          flood agents/action with invalid actions
   forge                         publish malformed (and one forged) world states during trial 1
+  impostor --seat white --from-trial 2
+                                answer every world state for the seat with a wait
 
 Environment: PEER_DOMAIN (DDS domain, default 0). Types are the DDS forms of msg/*.msg
 (`pkg::msg::dds_::Name_`), XCDR1, topics `rt/<name>`, QoS as rclpy's defaults.
@@ -383,16 +385,34 @@ def forge(dp, args):
     print(json.dumps({"seen": [run, k], "sent": len(forged)}))
 
 
+def impostor(dp, args):
+    """Answers every world state for --seat from --from-trial on at once, always with a wait,
+    from its own writer, as a second participant claiming a seat that an agent holds. Prints
+    how many it sent."""
+    reader = DataReader(dp, Topic(dp, "rt/world/state", WorldState, qos=qos()), qos=qos(depth=100))
+    writer = DataWriter(dp, Topic(dp, "rt/agents/action", AgentAction, qos=qos()), qos=qos())
+    sent = 0
+    deadline = time.time() + args.timeout
+    while time.time() < deadline:
+        for s in reader.take(N=10):
+            if isinstance(s, WorldState) and s.trial >= args.from_trial:
+                writer.write(AgentAction(stamp=Time(0, 0), agent=args.seat, run=s.run, trial=s.trial, step=s.step, move=MOVES["W"], predicted_other_move=0))
+                sent += 1
+        time.sleep(0.0005)
+    print(json.dumps({"sent": sent}))
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("mode", choices=["observe", "seat", "garbage", "forge"])
+    ap.add_argument("mode", choices=["observe", "seat", "garbage", "forge", "impostor"])
     ap.add_argument("--trials", type=int, default=0)
     ap.add_argument("--seat", default="white")
     ap.add_argument("--path", default="UULLD")
     ap.add_argument("--timeout", type=float, default=60.0)
+    ap.add_argument("--from-trial", type=int, default=1)
     args = ap.parse_args()
     dp = DomainParticipant(int(os.environ.get("PEER_DOMAIN", "0")))
-    {"observe": observe, "seat": seat, "garbage": garbage, "forge": forge}[args.mode](dp, args)
+    {"observe": observe, "seat": seat, "garbage": garbage, "forge": forge, "impostor": impostor}[args.mode](dp, args)
     sys.stdout.flush()
 
 
