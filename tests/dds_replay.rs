@@ -238,3 +238,25 @@ fn a_republished_bag_rerecorded_is_the_same_bag_at_the_recorded_pace() {
     let status = wait_for(&mut bad, Duration::from_secs(30));
     assert_eq!(status.code(), Some(2));
 }
+
+#[test]
+fn a_replay_at_full_speed_loses_nothing_to_matched_readers_twenty_times_in_a_row() {
+    assert_isolated();
+    let dir = scratch("max20");
+    let (_, bag) = offline(&dir, "3");
+    let cfg = root().join(CONFIG);
+    let base = ["runs:=1", "trials:=3"].map(String::from);
+    let expected = read(&bag)["rosbags"]["counts"].clone();
+    for round in 0..20u16 {
+        let again = dir.join(format!("again_{round}"));
+        let domain = 120 + round;
+        let rec = base.iter().cloned().chain([format!("out:={}", again.display())]).collect::<Vec<_>>();
+        let mut nodes = Killer(vec![
+            node(env!("CARGO_BIN_EXE_recorder_node"), domain, &cfg, &rec, LOG, false),
+            replay(domain, &bag, &["--speed", "max", "--readers", "1"]),
+        ]);
+        finish(&mut nodes.0[1], Duration::from_secs(60));
+        finish(&mut nodes.0[0], Duration::from_secs(60));
+        assert_eq!(read(&again)["rosbags"]["counts"], expected, "round {round} lost messages");
+    }
+}

@@ -156,12 +156,16 @@ async fn record_session(
             smol::Timer::after(Duration::from_micros(500)).await;
         }
     }
-    // The agents' last diagnostics may trail the final outcome (a repaired sample).
-    smol::Timer::after(2 * super::DELIVERY_GRACE).await;
-    for (topic, rec) in topics {
-        if matches!(topic, Topic::Diagnostics(_)) {
-            rec.drain(bag)?;
+    // Topics are not ordered with each other: the last states, actions, poses and diagnostics
+    // may arrive after the final outcome (at replay speed, many of them; a repaired sample).
+    // Keep taking every topic for twice the delivery grace.
+    let until = Instant::now() + 2 * super::DELIVERY_GRACE;
+    while Instant::now() < until {
+        let (any, _) = drain_all(topics, bag)?;
+        if !any {
+            smol::Timer::after(Duration::from_millis(5)).await;
         }
     }
+    drain_all(topics, bag)?;
     Ok(())
 }

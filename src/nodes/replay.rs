@@ -135,6 +135,10 @@ pub fn run(opts: &ReplayOptions, args: &RosArgs) -> Result<ReplayReport, NodeErr
     }
 }
 
+/// How long a replay waits, once its writers see the readers it was asked to wait for, for those
+/// readers to see its writers.
+pub const MATCH_SETTLE: Duration = Duration::from_millis(500);
+
 /// A publisher that takes recorded CDR bytes.
 trait Republish {
     fn send(&self, data: &[u8]) -> Result<(), String>;
@@ -217,6 +221,12 @@ fn republish(
                 "fewer than {} readers on some topic after {:?}",
                 opts.readers, opts.discovery_timeout
             )));
+        }
+        // Our writers have seen the readers; the readers may not have seen our writers yet, and
+        // a volatile sample sent before that is lost to them (5 of 17 runs at --speed max lost
+        // samples). Give discovery the time to finish both ways.
+        if opts.readers > 0 {
+            smol::Timer::after(MATCH_SETTLE).await;
         }
         log::info!("replaying {} messages on {} topics from {}", messages.len(), publishers.len(), opts.bag.display());
         let report = send_all(messages, &publishers, opts.speed).await;
