@@ -74,6 +74,20 @@ fn a_killed_agent_becomes_recorded_failures_and_is_seated_again_when_it_returns(
     assert!(rows[..timed_out[0] - 1].iter().all(|r| r[4].is_empty()), "failures before the crash:\n{csv}");
     let white = wait(&mut nodes.0[0], Duration::from_secs(30));
     assert!(white.success(), "the surviving agent must play on: {white}");
+    // The timed-out trials carry no path class and no beliefs, and summaries leave them out.
+    let trials = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    let header: Vec<&str> = trials.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for &t in &timed_out {
+        let row: Vec<&str> = trials.lines().nth(t).unwrap().split(',').collect();
+        for name in ["white_class", "grey_class", "white_b1", "grey_b4", "white_p_long", "kl_prior"] {
+            assert_eq!(row[col(name)], "", "trial {t}: {name} of a timed-out trial");
+        }
+    }
+    let s = Command::new(env!("CARGO_BIN_EXE_interactive_inference")).arg("summarize").arg(&out).output().unwrap();
+    let said = String::from_utf8_lossy(&s.stdout);
+    assert!(s.status.success(), "{}", String::from_utf8_lossy(&s.stderr));
+    assert!(said.contains(&format!("{} trials failed for a reason", timed_out.len())), "{said}");
 }
 
 #[test]

@@ -67,6 +67,9 @@ pub struct TrialMetrics {
     pub kl_step2: Option<f64>,
     /// KL between the trial-start priors `D2` (with p0), MODEL.md §15 row 25.
     pub kl_prior: f64,
+    /// The trial failed for another reason than the goal test (a seat did not answer): its
+    /// path class and beliefs mean nothing, and `trials.csv` leaves them empty.
+    pub unplayed: bool,
 }
 
 /// The class of every plan `seat` plans with (in its policy table's order).
@@ -156,7 +159,8 @@ pub fn metrics_from_views(
         (Some(a), Some(b)) => Some(kl_divergence(a, b)),
         _ => None,
     };
-    TrialMetrics { run, trial, outcome, t_end, agents, kl_step2, kl_prior: kl_divergence(&priors[0], &priors[1]) }
+    let kl_prior = kl_divergence(&priors[0], &priors[1]);
+    TrialMetrics { run, trial, outcome, t_end, agents, kl_step2, kl_prior, unplayed: false }
 }
 
 /// Computes the metrics of one trial of an offline run.

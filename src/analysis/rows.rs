@@ -114,7 +114,9 @@ impl Diagnostics {
             }
         });
         let (run, trial) = (p.key.run as usize, p.key.trial as usize);
-        trials_csv::row_line(&metrics_from_views(exp, (run, trial, p.result.name(), p.t_end), views, &self.classes))
+        let mut m = metrics_from_views(exp, (run, trial, p.result.name(), p.t_end), views, &self.classes);
+        m.unplayed = p.reason.is_some();
+        trials_csv::row_line(&m)
     }
 
     /// `trials.csv` in `simulate`'s format, and `outcomes.csv` with the failure reasons.

@@ -10,8 +10,8 @@ pub struct TrialRow {
     pub trial: usize,
     /// `red`, `blue` or `fail`.
     pub outcome: String,
-    /// M2 long, per seat.
-    pub long: [bool; 2],
+    /// M2 long, per seat; `None` for a trial that failed for a reason (no path class).
+    pub long: [Option<bool>; 2],
     /// Perimeter path, per seat.
     pub perimeter: [bool; 2],
     /// M4, if defined.
@@ -41,8 +41,11 @@ pub struct TrialSummary {
     pub blue: f64,
     /// Failures.
     pub fail: f64,
-    /// M2 long fraction per seat (M3 for the leader).
+    /// M2 long fraction per seat (M3 for the leader), over the trials with a path class.
     pub long: [f64; 2],
+    /// Runs in which this trial failed for a reason (no path class, no beliefs): left out of
+    /// the path shares and the belief means.
+    pub unclassed: usize,
     /// Perimeter fraction per seat.
     pub perimeter: [f64; 2],
     /// Mean KL over runs with a finite value.
@@ -106,6 +109,12 @@ pub fn trimmed(values: &[f64]) -> Vec<f64> {
     sorted.into_iter().filter(|&v| v >= lo && v <= hi).collect()
 }
 
+/// The values of the rows that were played (a trial that failed for a reason has no path class
+/// and no beliefs).
+fn played(values: &[f64], rows: &[&TrialRow]) -> Vec<f64> {
+    values.iter().zip(rows).filter(|(_, r)| r.long[0].is_some()).map(|(&v, _)| v).collect()
+}
+
 /// Summaries for every trial number present, in order.
 pub fn summarize(rows: &[TrialRow]) -> Vec<TrialSummary> {
     let max_trial = rows.iter().map(|r| r.trial).max().unwrap_or(0);
@@ -129,14 +138,18 @@ pub fn summarize(rows: &[TrialRow]) -> Vec<TrialSummary> {
                 red: frac(&|r| r.outcome == "red"),
                 blue: frac(&|r| r.outcome == "blue"),
                 fail: frac(&|r| r.outcome == "fail"),
-                long: [0, 1].map(|i| frac(&|r| r.long[i])),
+                long: [0, 1].map(|i| {
+                    let classed: Vec<bool> = rs.iter().filter_map(|r| r.long[i]).collect();
+                    classed.iter().filter(|&&l| l).count() as f64 / classed.len() as f64
+                }),
+                unclassed: rs.iter().filter(|r| r.long[0].is_none()).count(),
                 perimeter: [0, 1].map(|i| frac(&|r| r.perimeter[i])),
                 kl_mean: mean(&kl),
                 kl_trimmed_mean: mean(&kl_t),
                 kl_trimmed_band: 2.0 * std(&kl_t) / (kl_t.len().max(1) as f64).sqrt(),
-                prior: [0, 1].map(|i| [0, 1, 2, 3].map(|c| mean(&col(&|r| r.prior[i][c])))),
-                entropy: [0, 1].map(|i| mean(&col(&|r| r.entropy[i]))),
-                p_long: [0, 1].map(|i| mean(&col(&|r| r.p_long[i]))),
+                prior: [0, 1].map(|i| [0, 1, 2, 3].map(|c| mean(&played(&col(&|r| r.prior[i][c]), &rs)))),
+                entropy: [0, 1].map(|i| mean(&played(&col(&|r| r.entropy[i]), &rs))),
+                p_long: [0, 1].map(|i| mean(&played(&col(&|r| r.p_long[i]), &rs))),
                 white_best_long_g: (mean(&long_g), std(&long_g)),
                 white_best_short_g: (mean(&prag_g), std(&prag_g)),
             })

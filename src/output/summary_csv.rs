@@ -111,5 +111,12 @@ pub fn table(summaries: &[TrialSummary], runs: &[RunSummary]) -> String {
         switches as f64 / n,
         runs.iter().filter(|r| r.colour_switches == 0).count()
     );
+    let unclassed: usize = summaries.iter().map(|t| t.unclassed).sum();
+    if unclassed > 0 {
+        let _ = writeln!(
+            s,
+            "{unclassed} trials failed for a reason (a seat did not answer): no path class or beliefs, left out of the path shares and belief means"
+        );
+    }
     s
 }

@@ -58,24 +58,31 @@ fn path(a: &AgentMetrics) -> String {
 pub fn row_line(m: &TrialMetrics) -> String {
     let [w, g] = &m.agents;
     let mut s = String::new();
+    let class = |a: &AgentMetrics| if m.unplayed { "" } else { a.class.name() };
     let _ = write!(
         s,
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},",
         m.run,
         m.trial,
         m.outcome,
         m.t_end,
         path(w),
         path(g),
-        w.class.name(),
-        g.class.name(),
+        class(w),
+        class(g),
         w.perimeter,
         g.perimeter,
         w.goal,
         g.goal,
         opt(m.kl_step2),
-        m.kl_prior
     );
+    if m.unplayed {
+        // No beliefs: 1 KL, 2 × (4 beliefs + entropy), 2 P(long), 4 best values.
+        s.push_str(&",".repeat(16));
+        s.push('\n');
+        return s;
+    }
+    let _ = write!(s, "{}", m.kl_prior);
     for a in [w, g] {
         for b in a.prior {
             let _ = write!(s, ",{b}");
@@ -108,9 +115,12 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<TrialRow>, String> {
         let get = |name: &str| -> Result<&str, String> {
             cells.get(at(name)).copied().ok_or_else(|| format!("{file}:{lineno}: missing `{name}`"))
         };
+        // An empty value: a trial that failed for a reason carries no beliefs.
         let num = |name: &str| -> Result<f64, String> {
-            let v = get(name)?;
-            v.parse::<f64>().map_err(|_| format!("{file}:{lineno}: `{name}` = {v:?} is not a number"))
+            match get(name)? {
+                "" => Ok(f64::NAN),
+                v => v.parse::<f64>().map_err(|_| format!("{file}:{lineno}: `{name}` = {v:?} is not a number")),
+            }
         };
         let opt_num = |name: &str| -> Result<Option<f64>, String> {
             if get(name)?.is_empty() {
@@ -130,11 +140,12 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<TrialRow>, String> {
                 v => Err(format!("{file}:{lineno}: `{name}` = {v:?} is not true/false")),
             }
         };
-        let class = |name: &str| -> Result<bool, String> {
+        let class = |name: &str| -> Result<Option<bool>, String> {
             match get(name)? {
-                "long" => Ok(true),
-                "short" => Ok(false),
-                v => Err(format!("{file}:{lineno}: `{name}` = {v:?} is not long/short")),
+                "long" => Ok(Some(true)),
+                "short" => Ok(Some(false)),
+                "" => Ok(None),
+                v => Err(format!("{file}:{lineno}: `{name}` = {v:?} is not long/short (or empty)")),
             }
         };
         let outcome = get("outcome")?;
