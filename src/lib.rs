@@ -80,6 +80,8 @@ pub mod config;
 pub mod dyad;
 pub mod engine;
 pub mod error;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod interface;
 pub mod maze;
 pub mod nodes;

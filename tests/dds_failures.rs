@@ -235,6 +235,9 @@ fn a_second_agent_for_a_held_seat_changes_nothing() {
     let timing = std::fs::read_to_string(out.join("world/timing.txt")).unwrap();
     let not_owner: u64 = timing.lines().find_map(|l| l.strip_prefix("rejected_not_owner ")?.parse().ok()).unwrap();
     assert!(not_owner > 0, "the second agent never came first: {timing}");
+    // Its diagnostics on white's topic are refused too: only the seat's answerer is believed.
+    let foreign: u64 = timing.lines().find_map(|l| l.strip_prefix("rejected_diagnostics ")?.parse().ok()).unwrap();
+    assert!(foreign > 0, "the second agent's diagnostics were taken: {timing}");
     let offline =
         common::dds::offline_trials(&root().join("config/sim2_leader_red.yaml"), "1", "16", &out.join("offline"));
     assert_eq!(std::fs::read_to_string(out.join("world/trials.csv")).unwrap(), offline);

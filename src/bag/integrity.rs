@@ -1,13 +1,14 @@
 //! Integrity of an MCAP file before anything reads its messages (issue 9): the magic, every
-//! record's length (a record may not claim more bytes than the file holds), the data-section
+//! record's length (a record may not claim more bytes than the file holds), each chunk's
+//! framing (its header, and the records of an uncompressed chunk within it), the data-section
 //! CRC of the data end record and the summary CRC of the footer. Chunk CRCs are checked by the
-//! reader as it opens each chunk (`mcap::read::Options::ValidateChunkCrcs`). Pure: bytes in,
-//! findings out.
+//! reader as it opens each chunk (`bag::stream`). Pure: bytes in, findings out.
 
 /// The leading and trailing magic of an MCAP file.
 pub const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 
 const DATA_END: u8 = 0x0F;
+const CHUNK: u8 = 0x06;
 const FOOTER: u8 = 0x02;
 /// Opcode, length, and the footer's summary start, summary-offset start and CRC.
 const FOOTER_LEN: usize = 1 + 8 + 8 + 8 + 4;
@@ -42,6 +43,16 @@ pub enum Damage {
         from: u64,
         /// Byte after the last one covered.
         to: u64,
+    },
+    /// A record's inner framing contradicts itself (the record fits in the file).
+    #[error("{what} at byte {at}: {problem}")]
+    Framing {
+        /// Which record.
+        what: &'static str,
+        /// Its byte offset.
+        at: u64,
+        /// What does not fit.
+        problem: String,
     },
 }
 
@@ -80,6 +91,9 @@ pub fn check(bytes: &[u8]) -> Result<Findings, Damage> {
             data_end = Some((at, u32_at(bytes, at + 9)));
             break;
         }
+        if opcode == CHUNK {
+            chunk_framing(&bytes[at + 9..end as usize], at as u64)?;
+        }
         at = end as usize;
     }
     if let Some((at, Some(stored))) = data_end {
@@ -90,6 +104,36 @@ pub fn check(bytes: &[u8]) -> Result<Findings, Damage> {
     }
     let has_footer = truncated_at.is_none() && data_end.is_some() && footer_checks(bytes)?;
     Ok(Findings { truncated_at, has_footer })
+}
+
+/// A chunk's header fits its record, its records section fits the rest, and the records of an
+/// uncompressed chunk tile that section exactly. (mcap 0.26 subtracts an inner record's length
+/// from what is left of the chunk unchecked: it overflows on a record that claims too much,
+/// found by the `mcap` fuzz target.) A compressed chunk's records are checked by its CRC.
+fn chunk_framing(body: &[u8], at: u64) -> Result<(), Damage> {
+    let bad = |problem: String| Damage::Framing { what: "chunk", at, problem };
+    // Start and end time, uncompressed size and CRC, then the compression name.
+    let name_len = u32_at(body, 28).ok_or_else(|| bad(format!("a {}-byte record has no header", body.len())))?;
+    let name_end = 32usize.checked_add(name_len as usize).filter(|&e| e <= body.len());
+    let name_end = name_end.ok_or_else(|| bad(format!("compression name of {name_len} bytes")))?;
+    let size = u64_at(body, name_end).ok_or_else(|| bad("no records size".into()))?;
+    let records = &body[name_end + 8..];
+    if size > records.len() as u64 {
+        return Err(bad(format!("records of {size} bytes in {} left", records.len())));
+    }
+    if name_len > 0 {
+        return Ok(());
+    }
+    let records = &records[..size as usize];
+    let mut pos = 0usize;
+    while pos < records.len() {
+        let left = records.len() - pos;
+        match u64_at(records, pos + 1) {
+            Some(length) if length <= (left - 9) as u64 => pos += 9 + length as usize,
+            _ => return Err(bad(format!("inner record at offset {pos} does not fit the {left} bytes left"))),
+        }
+    }
+    Ok(())
 }
 
 /// Checks the footer's summary CRC; false when there is no footer.
@@ -157,5 +201,35 @@ mod tests {
         huge.extend_from_slice(&[0x01]);
         huge.extend_from_slice(&u64::MAX.to_le_bytes());
         assert_eq!(check(&huge).unwrap().truncated_at, Some(8));
+    }
+
+    /// A file of the magic and one uncompressed chunk whose one inner record claims `claimed`
+    /// bytes and has 3.
+    fn one_chunk(claimed: u64) -> Vec<u8> {
+        let mut inner = vec![0x05];
+        inner.extend_from_slice(&claimed.to_le_bytes());
+        inner.extend_from_slice(&[1, 2, 3]);
+        let mut body = vec![0; 28];
+        body.extend_from_slice(&0u32.to_le_bytes());
+        body.extend_from_slice(&(inner.len() as u64).to_le_bytes());
+        body.extend_from_slice(&inner);
+        let mut file = MAGIC.to_vec();
+        file.push(CHUNK);
+        file.extend_from_slice(&(body.len() as u64).to_le_bytes());
+        file.extend_from_slice(&body);
+        file
+    }
+
+    #[test]
+    fn a_chunk_whose_records_do_not_fit_it_is_damage_with_its_offset() {
+        assert_eq!(check(&one_chunk(3)).map(|f| f.truncated_at), Ok(None));
+        for claimed in [4, 1 << 40, u64::MAX] {
+            let damage = check(&one_chunk(claimed)).unwrap_err();
+            assert!(matches!(damage, Damage::Framing { what: "chunk", at: 8, .. }), "{damage}");
+        }
+        let mut short = one_chunk(3);
+        short.truncate(MAGIC.len() + 9);
+        short[MAGIC.len() + 1..].copy_from_slice(&0u64.to_le_bytes());
+        assert!(matches!(check(&short), Err(Damage::Framing { .. })));
     }
 }

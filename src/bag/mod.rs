@@ -8,6 +8,7 @@ pub(crate) mod offline;
 pub(crate) mod read;
 pub(crate) mod repair;
 pub(crate) mod seat_script;
+mod stream;
 
 pub use offline::{write_runs, SimClock};
 pub use read::{

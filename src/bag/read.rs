@@ -88,44 +88,42 @@ pub fn read_file(path: &Path) -> Result<FileMessages, BagError> {
     messages_of(&bytes, path)
 }
 
+/// What a reader keeps of an MCAP channel.
+fn channel_info(channel: &mcap::Channel) -> ChannelInfo {
+    let schema = channel.schema.as_deref();
+    ChannelInfo {
+        topic: channel.topic.clone(),
+        type_name: schema.map(|s| s.name.clone()).unwrap_or_default(),
+        schema_encoding: schema.map(|s| s.encoding.clone()).unwrap_or_default(),
+        schema: schema.map(|s| String::from_utf8_lossy(&s.data).into_owned()).unwrap_or_default(),
+        message_encoding: channel.message_encoding.clone(),
+    }
+}
+
 /// [`read_file`] of bytes already read (`path` names them in errors).
 pub fn messages_of(bytes: &[u8], path: &Path) -> Result<FileMessages, BagError> {
-    use mcap::read::Options;
     let corrupt = |damage| BagError::Corrupt { path: path.to_path_buf(), damage };
     let findings = super::integrity::check(bytes).map_err(corrupt)?;
     let readable = findings.truncated_at.map_or(bytes, |at| &bytes[..at as usize]);
-    let mut channels: BTreeMap<u16, Arc<ChannelInfo>> = BTreeMap::new();
     let mut out =
         FileMessages { messages: Vec::new(), truncated_at: findings.truncated_at, complete: findings.has_footer };
-    let options = Options::IgnoreEndMagic | Options::ValidateChunkCrcs;
-    for message in mcap::MessageStream::new_with_options(readable, options).map_err(|e| io(path, &e))? {
-        let m = match message {
-            Ok(m) => m,
-            Err(mcap::McapError::BadChunkCrc { saved, calculated }) => {
-                let what = "chunk";
-                let damage =
-                    super::integrity::Damage::Crc { what, stored: saved, computed: calculated, from: 0, to: 0 };
-                return Err(corrupt(damage));
-            }
-            Err(_) => {
-                out.truncated_at.get_or_insert(readable.len() as u64);
-                return Ok(out);
-            }
-        };
-        let channel = channels
-            .entry(m.channel.id)
-            .or_insert_with(|| {
-                let schema = m.channel.schema.as_deref();
-                Arc::new(ChannelInfo {
-                    topic: m.channel.topic.clone(),
-                    type_name: schema.map(|s| s.name.clone()).unwrap_or_default(),
-                    schema_encoding: schema.map(|s| s.encoding.clone()).unwrap_or_default(),
-                    schema: schema.map(|s| String::from_utf8_lossy(&s.data).into_owned()).unwrap_or_default(),
-                    message_encoding: m.channel.message_encoding.clone(),
-                })
-            })
-            .clone();
-        out.messages.push(RawMessage { channel, log_time: m.log_time, data: m.data.into_owned() });
+    let mut channels: BTreeMap<u16, Arc<ChannelInfo>> = BTreeMap::new();
+    let mut messages = Vec::new();
+    let streamed = super::stream::for_each_message(readable, |m| {
+        let channel = channels.entry(m.channel.id).or_insert_with(|| Arc::new(channel_info(&m.channel))).clone();
+        messages.push(RawMessage { channel, log_time: m.log_time, data: m.data });
+    });
+    out.messages = messages;
+    match streamed {
+        Ok(()) => {}
+        Err(mcap::McapError::BadChunkCrc { saved, calculated }) => {
+            let what = "chunk";
+            let damage = super::integrity::Damage::Crc { what, stored: saved, computed: calculated, from: 0, to: 0 };
+            return Err(corrupt(damage));
+        }
+        Err(_) => {
+            out.truncated_at.get_or_insert(readable.len() as u64);
+        }
     }
     Ok(out)
 }

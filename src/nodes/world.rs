@@ -17,7 +17,7 @@ use crate::interface::{from_core, AgentAction, AgentDiagnostics, MazeLayout, Tri
 use crate::maze::Seat;
 use crate::output::run_files::AppendFile;
 use crate::output::trials_csv;
-use crate::protocol::{Origin, SeatAction, StepState, WorldMachine, WorldOutput};
+use crate::protocol::{Origin, SeatAction, StepKey, StepState, WorldMachine, WorldOutput};
 use crate::ros_args::RosArgs;
 use async_signal::{Signal, Signals};
 use futures::{FutureExt as _, StreamExt as _};
@@ -84,12 +84,16 @@ impl WorldIo {
             && self.poses.iter().all(|(_, p)| p.get_subscription_count(node) >= observers)
     }
 
-    /// Takes every pending diagnostics message; returns how many were rejected.
-    fn drain_diagnostics(&self, session: &Session<'_>, diags: &mut Diagnostics) -> usize {
+    /// Takes every pending diagnostics message; returns how many were rejected (malformed, or
+    /// from another participant than the one whose action the step took).
+    fn drain_diagnostics(&self, session: &Session<'_>, diags: &mut Diagnostics, tally: &ActionTally) -> usize {
         let mut rejected = 0;
         for (seat, sub) in &self.diagnostics {
-            while let Ok(Some((d, _))) = sub.take() {
-                let accepted = boundary::SeatDiagnostics::try_from((&d, session)).is_ok_and(|d| diags.add(*seat, &d));
+            while let Ok(Some((d, info))) = sub.take() {
+                let accepted = boundary::SeatDiagnostics::try_from((&d, session)).is_ok_and(|d| {
+                    let from_answerer = tally.answered_by.get(&(d.key, d.seat)) == Some(&participant_of(&info));
+                    (d.key.step > 2 || from_answerer) && diags.add(*seat, &d)
+                });
                 rejected += usize::from(!accepted);
             }
         }
@@ -126,11 +130,22 @@ impl RunFiles {
 /// (a seat that publishes none: a replayed participant, a person).
 const ROW_GRACE: Duration = Duration::from_secs(5);
 
-/// Actions rejected: all, and those from a writer that does not hold the seat.
+/// Actions rejected (all, and those from a writer that does not hold the seat), and the DDS
+/// participant whose action each seat's first two steps took: a seat's diagnostics are taken
+/// only from it, so another node publishing on the seat's topic cannot change the row.
 #[derive(Debug, Default)]
-struct Rejected {
+struct ActionTally {
     all: usize,
     not_owner: usize,
+    answered_by: std::collections::HashMap<(StepKey, Seat), [u8; 12]>,
+}
+
+/// The DDS participant of a writer: the GUID prefix its writers share.
+fn participant_of(info: &ros2_client::MessageInfo) -> [u8; 12] {
+    let guid = info.publisher_gid().to_bytes16();
+    let mut prefix = [0; 12];
+    prefix.copy_from_slice(&guid[..12]);
+    prefix
 }
 
 /// What a session of the world played and measured.
@@ -140,7 +155,7 @@ struct Played {
     trials: usize,
     files: Option<RunFiles>,
     diags: Diagnostics,
-    rejected: Rejected,
+    rejected: ActionTally,
     rejected_diagnostics: usize,
     round_trips: Vec<Duration>,
     wall: Duration,
@@ -230,7 +245,7 @@ async fn play(
         trials: 0,
         files,
         diags: Diagnostics::new(exp),
-        rejected: Rejected::default(),
+        rejected: ActionTally::default(),
         rejected_diagnostics: 0,
         round_trips: Vec::new(),
         wall: Duration::ZERO,
@@ -261,7 +276,7 @@ async fn play(
             }
             WorldOutput::TrialOver { end, paths, next } => {
                 io.outcome.publish(boundary::outcome(&end, now_stamp())).map_err(|e| io_err(&e))?;
-                played.rejected_diagnostics += io.drain_diagnostics(&session, &mut played.diags);
+                played.rejected_diagnostics += io.drain_diagnostics(&session, &mut played.diags, &played.rejected);
                 played.trial_ended(exp, PlayedTrial::new(&end, paths))?;
                 match next {
                     Some(state) => WorldOutput::Step(state),
@@ -289,7 +304,7 @@ async fn collect_actions<D: crate::dyad::DrawSource>(
     io: &WorldIo,
     step_timeout: Duration,
     signals: &mut Signals,
-    rejected: &mut Rejected,
+    rejected: &mut ActionTally,
 ) -> Step {
     enum Wake<T> {
         Received(T),
@@ -330,16 +345,21 @@ fn take_action<D: crate::dyad::DrawSource, E: std::fmt::Debug>(
     machine: &mut WorldMachine<'_, D>,
     session: &Session<'_>,
     received: Result<(AgentAction, ros2_client::MessageInfo), E>,
-    rejected: &mut Rejected,
+    rejected: &mut ActionTally,
 ) {
     let checked = received
         .map_err(|e| (None, format!("unreadable action: {e:?}")))
         .and_then(|(m, info)| {
             let origin = Origin(info.publisher_gid().to_bytes16());
-            SeatAction::try_from((&m, session)).map(|a| (a, origin)).map_err(|e| (None, format!("action: {e}")))
+            let checked = SeatAction::try_from((&m, session)).map_err(|e| (None, format!("action: {e}")))?;
+            Ok((checked, origin, participant_of(&info)))
         })
-        .and_then(|(a, origin)| {
-            machine.on_action(&a, origin).map_err(|r| (Some(r), r.describe(&a, machine.playing())))
+        .and_then(|(a, origin, participant)| {
+            machine.on_action(&a, origin).map_err(|r| (Some(r), r.describe(&a, machine.playing())))?;
+            if a.key.step <= 2 {
+                rejected.answered_by.insert((a.key, a.seat), participant);
+            }
+            Ok(())
         });
     if let Err((why, said)) = checked {
         rejected.all += 1;
@@ -358,20 +378,20 @@ async fn finish(exp: &Experiment, params: &WorldParams, io: &WorldIo, mut played
             played.rejected.not_owner
         );
     }
-    let timing = timing_report(&mut played);
-    log::info!("{}", timing.replace('\n', "  "));
     // Diagnostics may trail the last actions (a repaired sample): the agents linger for
     // DELIVERY_GRACE, so wait at most twice that.
     let until = Instant::now() + 2 * super::DELIVERY_GRACE;
     while played.unwritten.iter().any(|(t, _)| !played.diags.is_complete(t)) && Instant::now() < until {
-        played.rejected_diagnostics += io.drain_diagnostics(&session, &mut played.diags);
+        played.rejected_diagnostics += io.drain_diagnostics(&session, &mut played.diags, &played.rejected);
         played.write_rows(exp, false)?;
         smol::Timer::after(Duration::from_millis(5)).await;
     }
     played.write_rows(exp, true)?;
     if played.rejected_diagnostics > 0 {
-        log::warn!("rejected {} malformed diagnostics", played.rejected_diagnostics);
+        log::warn!("rejected {} malformed or foreign diagnostics", played.rejected_diagnostics);
     }
+    let timing = timing_report(&mut played);
+    log::info!("{}", timing.replace('\n', "  "));
     if let Some(dir) = &params.out {
         let path = dir.join("timing.txt");
         std::fs::write(&path, &timing).map_err(|e| NodeError::Io(format!("{}: {e}", path.display())))?;
@@ -390,13 +410,14 @@ fn timing_report(played: &mut Played) -> String {
         trips.get(i).copied().unwrap_or_default().as_secs_f64() * 1e6
     };
     format!(
-        "steps {}\nstep_round_trip_median_us {:.1}\nstep_round_trip_p90_us {:.1}\nstep_round_trip_max_us {:.1}\nwall_after_discovery_s {:.3}\nrejected_actions {}\nrejected_not_owner {}\n",
+        "steps {}\nstep_round_trip_median_us {:.1}\nstep_round_trip_p90_us {:.1}\nstep_round_trip_max_us {:.1}\nwall_after_discovery_s {:.3}\nrejected_actions {}\nrejected_not_owner {}\nrejected_diagnostics {}\n",
         trips.len(),
         at(0.5),
         at(0.9),
         trips.last().copied().unwrap_or_default().as_secs_f64() * 1e6,
         played.wall.as_secs_f64(),
         played.rejected.all,
-        played.rejected.not_owner
+        played.rejected.not_owner,
+        played.rejected_diagnostics
     )
 }

@@ -2,7 +2,7 @@
 and the mcap CLI write by default) and a metadata.yaml without custom_data (as
 `ros2 bag record` writes).
 
-  rechunk_bag.py SRC_BAG DST_BAG zstd|lz4
+  rechunk_bag.py SRC_BAG DST_BAG zstd|lz4|none
 """
 import sys
 from pathlib import Path
@@ -22,7 +22,7 @@ def main():
     info.pop("custom_data", None)
     with open(dst / "metadata.yaml", "w") as f:
         yaml.dump(meta, f)
-    kind = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4}[compression]
+    kind = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}[compression]
     for name in info["relative_file_paths"]:
         with open(src / name, "rb") as fin, open(dst / name, "wb") as fout:
             # Small chunks, so that the bag spans many of them.

@@ -1,0 +1,4 @@
+//! Fuzz target: `interactive_inference::fuzzing::config_text` on arbitrary bytes.
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| interactive_inference::fuzzing::config_text(data));
