@@ -36,28 +36,36 @@ fn wait_until_started(world: &mut Child) {
     rx.recv_timeout(Duration::from_secs(60)).expect("the world did not start within 60 s");
 }
 
+/// A world and a white and a grey agent on `domain`, all with `runs:=1 trials:=N`, the agents
+/// also with `agent`, the world also with `world`; returns once the world has started.
+fn session(domain: u16, trials: u32, agent: &[&str], world: &[&str]) -> Killer {
+    let with = |extra: &[&str]| {
+        let base = ["runs:=1".to_string(), format!("trials:={trials}")];
+        base.into_iter().chain(extra.iter().map(|s| s.to_string())).collect::<Vec<_>>()
+    };
+    let seat = |name: &str| with(&[agent, &[name]].concat());
+    let mut nodes = Killer(vec![
+        node(env!("CARGO_BIN_EXE_agent_node"), domain, &seat("seat:=white")),
+        node(env!("CARGO_BIN_EXE_agent_node"), domain, &seat("seat:=grey")),
+        node(env!("CARGO_BIN_EXE_world_node"), domain, &with(world)),
+    ]);
+    wait_until_started(&mut nodes.0[2]);
+    nodes
+}
+
 #[test]
 fn a_killed_agent_becomes_recorded_failures_and_is_seated_again_when_it_returns() {
     assert_isolated();
     let domain = 81;
     let out = std::env::temp_dir().join(format!("ii-fail-kill-{}", std::process::id()));
-    let common = ["runs:=1".to_string(), "trials:=14".to_string()];
-    let with = |extra: &[&str]| common.iter().cloned().chain(extra.iter().map(|s| s.to_string())).collect::<Vec<_>>();
-    let mut nodes = Killer(vec![
-        node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=white"])),
-        node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=grey"])),
-        node(
-            env!("CARGO_BIN_EXE_world_node"),
-            domain,
-            &with(&["step_period:=0.03", "step_timeout:=0.4", &format!("out:={}", out.display())]),
-        ),
-    ]);
-    wait_until_started(&mut nodes.0[2]);
+    let out_arg = format!("out:={}", out.display());
+    let mut nodes = session(domain, 14, &[], &["step_period:=0.03", "step_timeout:=0.4", &out_arg]);
     std::thread::sleep(Duration::from_millis(800));
     nodes.0[1].kill().expect("kill grey");
     let _ = nodes.0[1].wait();
     std::thread::sleep(Duration::from_millis(1600));
-    nodes.0.push(node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=grey"])));
+    let grey = ["runs:=1", "trials:=14", "seat:=grey"].map(String::from);
+    nodes.0.push(node(env!("CARGO_BIN_EXE_agent_node"), domain, &grey));
     let world = wait(&mut nodes.0[2], Duration::from_secs(90));
     assert!(world.success(), "the world must finish the run despite the crash: {world}");
     let csv = std::fs::read_to_string(out.join("outcomes.csv")).unwrap();
@@ -133,17 +141,8 @@ fn an_interrupted_world_writes_the_trials_it_completed() {
     let domain = 103;
     let out = std::env::temp_dir().join(format!("ii-int-world-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let p = |s: &str| s.to_string();
-    let mut nodes = Killer(vec![
-        node(env!("CARGO_BIN_EXE_agent_node"), domain, &[p("runs:=1"), p("trials:=30"), p("seat:=white")]),
-        node(env!("CARGO_BIN_EXE_agent_node"), domain, &[p("runs:=1"), p("trials:=30"), p("seat:=grey")]),
-        node(
-            env!("CARGO_BIN_EXE_world_node"),
-            domain,
-            &[p("runs:=1"), p("trials:=30"), p("step_period:=0.02"), format!("out:={}", out.join("world").display())],
-        ),
-    ]);
-    wait_until_started(&mut nodes.0[2]);
+    let out_arg = format!("out:={}", out.join("world").display());
+    let mut nodes = session(domain, 30, &[], &["step_period:=0.02", &out_arg]);
     std::thread::sleep(Duration::from_millis(1500));
     let pid = nodes.0[2].id().to_string();
     assert!(Command::new("kill").args(["-INT", &pid]).status().unwrap().success());
@@ -165,18 +164,8 @@ fn a_killed_world_leaves_every_completed_trial_and_the_agents_leave_when_it_is_g
     let domain = 106;
     let out = std::env::temp_dir().join(format!("ii-kill-world-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let p = |s: &str| s.to_string();
-    let agent = |seat: &str| [p("runs:=1"), p("trials:=30"), format!("seat:={seat}"), p("world_timeout:=2")];
-    let mut nodes = Killer(vec![
-        node(env!("CARGO_BIN_EXE_agent_node"), domain, &agent("white")),
-        node(env!("CARGO_BIN_EXE_agent_node"), domain, &agent("grey")),
-        node(
-            env!("CARGO_BIN_EXE_world_node"),
-            domain,
-            &[p("runs:=1"), p("trials:=30"), p("step_period:=0.02"), format!("out:={}", out.join("world").display())],
-        ),
-    ]);
-    wait_until_started(&mut nodes.0[2]);
+    let out_arg = format!("out:={}", out.join("world").display());
+    let mut nodes = session(domain, 30, &["world_timeout:=2"], &["step_period:=0.02", &out_arg]);
     std::thread::sleep(Duration::from_millis(1500));
     nodes.0[2].kill().expect("SIGKILL the world");
     let _ = nodes.0[2].wait();
@@ -194,11 +183,7 @@ fn a_killed_world_leaves_every_completed_trial_and_the_agents_leave_when_it_is_g
         assert_eq!(status.code(), Some(2), "an agent must leave, with an error, once the world is gone");
     }
     // A directory that holds a run is refused before anything starts.
-    let mut again = node(
-        env!("CARGO_BIN_EXE_world_node"),
-        domain,
-        &[p("runs:=1"), format!("out:={}", out.join("world").display())],
-    );
+    let mut again = node(env!("CARGO_BIN_EXE_world_node"), domain, &["runs:=1".to_string(), out_arg]);
     assert_eq!(wait(&mut again, Duration::from_secs(10)).code(), Some(2));
     assert_eq!(std::fs::read_to_string(out.join("world/trials.csv")).unwrap(), played, "untouched");
 }
@@ -209,23 +194,16 @@ fn a_second_agent_for_a_held_seat_changes_nothing() {
     let domain = 107;
     let out = std::env::temp_dir().join(format!("ii-dup-agent-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let p = |s: &str| s.to_string();
-    let common = [p("runs:=1"), p("trials:=16")];
-    let with = |extra: &[&str]| common.iter().cloned().chain(extra.iter().map(|s| s.to_string())).collect::<Vec<_>>();
-    let mut nodes = Killer(vec![
-        node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=white"])),
-        node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=grey"])),
-        node(
-            env!("CARGO_BIN_EXE_world_node"),
-            domain,
-            &with(&["step_period:=0.03", "step_timeout:=5.0", &format!("out:={}", out.join("world").display())]),
-        ),
-    ]);
-    wait_until_started(&mut nodes.0[2]);
+    let out_arg = format!("out:={}", out.join("world").display());
+    let mut nodes = session(domain, 16, &[], &["step_period:=0.03", "step_timeout:=5.0", &out_arg]);
     std::thread::sleep(Duration::from_millis(800));
     // A second white agent, on another seed, joins mid-session; while the first is paused its
     // answers come first, and the world refuses them: the seat is held.
-    nodes.0.push(node(env!("CARGO_BIN_EXE_agent_node"), domain, &with(&["seat:=white", "seed:=77"])));
+    nodes.0.push(node(
+        env!("CARGO_BIN_EXE_agent_node"),
+        domain,
+        &["runs:=1", "trials:=16", "seat:=white", "seed:=77"].map(String::from),
+    ));
     std::thread::sleep(Duration::from_millis(1500));
     let pid = nodes.0[0].id().to_string();
     assert!(Command::new("kill").args(["-STOP", &pid]).status().unwrap().success());

@@ -247,6 +247,7 @@ pub fn read_bag(dir: &Path) -> Result<BagContents, BagError> {
         };
         rejected += usize::from(!accepted);
     }
+    track.finish();
     let played = std::mem::take(&mut track.played);
     let mut warnings = std::mem::take(&mut track.warnings);
     if track.jumps > 0 {
@@ -262,26 +263,30 @@ pub fn read_bag(dir: &Path) -> Result<BagContents, BagError> {
 }
 
 /// The trials a bag's world messages describe, checked against each other as they come.
+/// States are in order among themselves, and outcomes among themselves, but not with each
+/// other: a recorder may take a trial's outcome before its last states (other topic, other
+/// delivery). An outcome therefore waits for the states it counts before the trial is played.
 struct TrialTrack<'g> {
     grid: &'g crate::maze::Grid,
-    /// Trials with states but no outcome yet: cells per seat and the last step shown.
-    open: BTreeMap<TrialKey, (Vec<Vec<Cell>>, u32)>,
-    ended: std::collections::BTreeSet<TrialKey>,
+    /// Trials not played yet: cells per seat, the last step shown, and the outcome if it came.
+    open: BTreeMap<TrialKey, OpenTrial>,
+    /// Played trials and their steps.
+    ended: BTreeMap<TrialKey, usize>,
     played: Vec<PlayedTrial>,
     warnings: Vec<String>,
     jumps: usize,
 }
 
+#[derive(Default)]
+struct OpenTrial {
+    paths: Vec<Vec<Cell>>,
+    last: u32,
+    end: Option<TrialEnd>,
+}
+
 impl<'g> TrialTrack<'g> {
     fn new(grid: &'g crate::maze::Grid) -> Self {
-        Self {
-            grid,
-            open: BTreeMap::new(),
-            ended: Default::default(),
-            played: Vec::new(),
-            warnings: Vec::new(),
-            jumps: 0,
-        }
+        Self { grid, open: BTreeMap::new(), ended: BTreeMap::new(), played: Vec::new(), warnings: Vec::new(), jumps: 0 }
     }
 
     /// One world state: its step follows the trial's last one (a recording may begin within a
@@ -289,18 +294,30 @@ impl<'g> TrialTrack<'g> {
     /// MODEL.md §5.1, makes it possible, about once in 400 000 steps).
     fn state(&mut self, s: StepState) -> Result<bool, String> {
         let key = s.key.trial;
-        if self.ended.contains(&key) {
-            return Err(format!("a state of {key} after its outcome"));
+        if let Some(&steps) = self.ended.get(&key) {
+            // The state of a step nobody answered may trail its trial's outcome.
+            return if s.key.step as usize == steps + 1 {
+                Ok(true)
+            } else {
+                Err(format!("a state of {key} after its outcome"))
+            };
         }
-        let (paths, last) = self.open.entry(key).or_insert_with(|| (vec![Vec::new(); s.cells.len()], 0));
-        if *last != 0 && s.key.step != *last + 1 {
-            return Err(format!("step {} of {key} follows step {last}", s.key.step));
+        self.play_earlier(key);
+        let trial = self.open.entry(key).or_default();
+        if trial.paths.is_empty() {
+            trial.paths = vec![Vec::new(); s.cells.len()];
         }
-        if *last == 0 && s.key.step != 1 {
+        if trial.last != 0 && s.key.step != trial.last + 1 {
+            return Err(format!("step {} of {key} follows step {}", s.key.step, trial.last));
+        }
+        if let Some(e) = trial.end.as_ref().filter(|e| s.key.step as usize > e.steps + 1) {
+            return Err(format!("a state of {key} at step {} after its outcome of {} steps", s.key.step, e.steps));
+        }
+        if trial.last == 0 && s.key.step != 1 {
             self.warnings.push(format!("{key}: the recording begins at step {}", s.key.step));
         }
-        *last = s.key.step;
-        for (path, &cell) in paths.iter_mut().zip(&s.cells) {
+        trial.last = s.key.step;
+        for (path, &cell) in trial.paths.iter_mut().zip(&s.cells) {
             if let Some(&prev) = path.last() {
                 if !crate::maze::Move::ALL.iter().any(|&m| self.grid.step(prev, m) == cell) {
                     self.jumps += 1;
@@ -308,22 +325,64 @@ impl<'g> TrialTrack<'g> {
             }
             path.push(cell);
         }
+        self.play_if_complete(key);
         Ok(true)
     }
 
-    /// One trial outcome: the first of its trial, after at most one step past its last state.
+    /// One trial outcome: the first of its trial; the trial is played once its states are in.
     fn outcome(&mut self, e: &TrialEnd) -> Result<bool, String> {
-        if !self.ended.insert(e.key) {
+        let trial = self.open.entry(e.key).or_default();
+        if self.ended.contains_key(&e.key) || trial.end.is_some() {
             return Err(format!("a second outcome of {}", e.key));
         }
-        let (mut paths, last) = self.open.remove(&e.key).unwrap_or_else(|| (vec![Vec::new(); e.final_cells.len()], 0));
         // A trial ends after its last shown step (a move), or at a step nobody answered.
-        if last != 0 && !(e.steps == last as usize || e.steps + 1 == last as usize) {
-            return Err(format!("{} ends after {} steps, but its last state was step {last}", e.key, e.steps));
+        if trial.last as usize > e.steps + 1 {
+            return Err(format!("{} ends after {} steps, but its last state was step {}", e.key, e.steps, trial.last));
+        }
+        trial.end = Some(e.clone());
+        self.play_if_complete(e.key);
+        Ok(true)
+    }
+
+    /// Plays `key` when its outcome and every state it counts are in.
+    fn play_if_complete(&mut self, key: TrialKey) {
+        let ready =
+            self.open.get(&key).is_some_and(|t| t.end.as_ref().is_some_and(|e| t.last as usize >= e.steps.max(1)));
+        if ready {
+            self.play(key);
+        }
+    }
+
+    /// A state of `key` came: no more states of earlier trials will (states are in order), so
+    /// those whose outcome is in are played (a recording that began after their states).
+    fn play_earlier(&mut self, key: TrialKey) {
+        let earlier: Vec<TrialKey> = self.open.range(..key).filter(|(_, t)| t.end.is_some()).map(|(k, _)| *k).collect();
+        for k in earlier {
+            self.play(k);
+        }
+    }
+
+    fn play(&mut self, key: TrialKey) {
+        let Some(OpenTrial { mut paths, end: Some(e), .. }) = self.open.remove(&key) else { return };
+        if paths.is_empty() {
+            paths = vec![Vec::new(); e.final_cells.len()];
         }
         paths.iter_mut().zip(&e.final_cells).for_each(|(p, &c)| p.push(c));
-        self.played.push(PlayedTrial::new(e, paths));
-        Ok(true)
+        self.ended.insert(key, e.steps);
+        self.played.push(PlayedTrial::new(&e, paths));
+    }
+
+    /// The end of the recording: trials whose outcome came but not all their states are
+    /// played with the states there are, and said so.
+    fn finish(&mut self) {
+        let waiting: Vec<(TrialKey, u32, usize)> =
+            self.open.iter().filter_map(|(k, t)| t.end.as_ref().map(|e| (*k, t.last, e.steps))).collect();
+        for (key, last, steps) in waiting {
+            self.warnings.push(format!(
+                "{key}: the recording holds its outcome ({steps} steps) but its states only to step {last}"
+            ));
+            self.play(key);
+        }
     }
 }
 
@@ -335,4 +394,61 @@ where
 {
     let wire: W = decode(&m.data).map_err(|_| ())?;
     C::try_from((&wire, session)).map_err(|_| ())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dyad::TrialResult;
+    use crate::maze::{Goal, Maze};
+    use crate::protocol::StepKey;
+
+    fn state(maze: &Maze, trial: u32, step: u32, cells: [usize; 2]) -> StepState {
+        let cells: Vec<Cell> = cells.iter().map(|&n| maze.grid.cell(n).unwrap()).collect();
+        StepState {
+            key: StepKey { trial: TrialKey::new(1, trial), step },
+            observed: cells.clone(),
+            cells,
+            last_moves: vec![None; 2],
+        }
+    }
+
+    fn end(maze: &Maze, trial: u32, steps: usize) -> TrialEnd {
+        let ten = maze.grid.cell(10).unwrap();
+        TrialEnd {
+            key: TrialKey::new(1, trial),
+            result: TrialResult::Success(Goal::Red),
+            steps,
+            final_cells: vec![ten, ten],
+            reason: None,
+        }
+    }
+
+    /// A recorder may take an outcome before its trial's last states, and the next trial's
+    /// first state before the outcome: the trials are the same as in order.
+    #[test]
+    fn an_outcome_recorded_before_its_last_states_gives_the_same_trials() {
+        let maze = Maze::paper();
+        let in_order = {
+            let mut t = TrialTrack::new(&maze.grid);
+            t.state(state(&maze, 1, 1, [19, 3])).unwrap();
+            t.state(state(&maze, 1, 2, [18, 7])).unwrap();
+            t.outcome(&end(&maze, 1, 2)).unwrap();
+            t.state(state(&maze, 2, 1, [19, 3])).unwrap();
+            t.finish();
+            t.played
+        };
+        let mut t = TrialTrack::new(&maze.grid);
+        t.state(state(&maze, 1, 1, [19, 3])).unwrap();
+        t.outcome(&end(&maze, 1, 2)).unwrap();
+        assert!(t.played.is_empty(), "played before its last state");
+        t.state(state(&maze, 1, 2, [18, 7])).unwrap();
+        t.state(state(&maze, 2, 1, [19, 3])).unwrap();
+        t.finish();
+        let view = |p: &[PlayedTrial]| p.iter().map(|t| (t.key, t.t_end, t.paths.clone())).collect::<Vec<_>>();
+        assert_eq!(view(&t.played), view(&in_order));
+        assert!(t.warnings.is_empty(), "{:?}", t.warnings);
+        // Still impossible: a state two steps past its outcome.
+        assert!(t.state(state(&maze, 1, 4, [10, 10])).is_err());
+    }
 }
