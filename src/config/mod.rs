@@ -20,7 +20,7 @@ pub(crate) mod raw;
 mod tree;
 mod validate;
 
-pub use node_params::{AgentParams, NodeParams, Partner, RecorderParams, WorldParams};
+pub use node_params::{AgentParams, NodeParams, ParticipantParams, Partner, RecorderParams, WorldParams};
 pub use raw::{RawAgent, RawChanges, RawMaze, RawParams};
 pub(crate) use tree::read_limited;
 pub use tree::{ParamSource, ParamTree, MAX_DEPTH, MAX_FILE_BYTES};
@@ -91,7 +91,8 @@ pub struct NodeConfig<P> {
 /// Every node's own parameter names. A parameter file or a launch line shared by the nodes may
 /// set any of them: each node reads its own and leaves the others', as ROS 2 nodes ignore
 /// parameters they do not declare. Any other name is an experiment key, checked as such.
-const NODE_PARAMETERS: [&[&str]; 3] = [WorldParams::NAMES, AgentParams::NAMES, RecorderParams::NAMES];
+const NODE_PARAMETERS: [&[&str]; 4] =
+    [WorldParams::NAMES, AgentParams::NAMES, RecorderParams::NAMES, ParticipantParams::NAMES];
 
 impl<P: NodeParams> NodeConfig<P> {
     /// Merges the parameter file and the `-p` overrides of `args`, takes the node's parameters

@@ -42,6 +42,86 @@ pub struct AgentParams {
     pub world_timeout: Duration,
 }
 
+/// The participant node's parameters (issue 10): a person's seat served as a web page.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParticipantParams {
+    /// The seat the person takes.
+    pub seat: Seat,
+    /// Where the page is served: loopback unless set (`-p http_address:=0.0.0.0` for a tablet
+    /// on the lab network).
+    pub http_address: std::net::IpAddr,
+    /// The page's port (default 8080).
+    pub http_port: u16,
+    /// Practice trials against a local model partner before the recorded ones (default 2).
+    pub practice_trials: u32,
+    /// The world's step time limit, for the page's countdown (default 10 s, as the world's;
+    /// 0 hides it). One `-p step_timeout:=…` serves both nodes.
+    pub step_timeout: Duration,
+    /// Longest wait for the world to appear once the person has read the instructions.
+    pub discovery_timeout: Duration,
+    /// Readers of its topics besides the world to wait for.
+    pub observers: usize,
+    /// How long it waits without any message from the world, while not waiting for the person,
+    /// before it leaves (default 60 s).
+    pub world_timeout: Duration,
+}
+
+impl NodeParams for ParticipantParams {
+    const NAMES: &'static [&'static str] = &[
+        "seat",
+        "http_address",
+        "http_port",
+        "practice_trials",
+        "step_timeout",
+        "discovery_timeout",
+        "observers",
+        "world_timeout",
+    ];
+    fn take(tree: &mut ParamTree) -> Result<Self, ConfigError> {
+        let seat = take_seat(tree)?;
+        let http_address = match tree.take("http_address") {
+            None => std::net::IpAddr::from([127, 0, 0, 1]),
+            Some((v, origin)) => text(&v)
+                .and_then(|a| a.parse().ok())
+                .ok_or_else(|| invalid(origin, "http_address", &v, "expected an IP address, e.g. 127.0.0.1"))?,
+        };
+        let http_port = match tree.take("http_port") {
+            None => 8080,
+            Some((v, origin)) => v
+                .as_u64()
+                .and_then(|p| u16::try_from(p).ok())
+                .ok_or_else(|| invalid(origin, "http_port", &v, "expected a port 0..65535 (0: any free port)"))?,
+        };
+        let practice_trials = match tree.take("practice_trials") {
+            None => 2,
+            Some((v, origin)) => v
+                .as_u64()
+                .filter(|&n| n <= 100)
+                .map(|n| n as u32)
+                .ok_or_else(|| invalid(origin, "practice_trials", &v, "expected a count 0..100"))?,
+        };
+        Ok(Self {
+            seat,
+            http_address,
+            http_port,
+            practice_trials,
+            step_timeout: take_seconds(tree, "step_timeout", 10.0, Positive::OrZero)?,
+            discovery_timeout: take_seconds(tree, "discovery_timeout", 30.0, Positive::Strictly)?,
+            observers: take_count(tree, "observers")?,
+            world_timeout: take_seconds(tree, "world_timeout", 60.0, Positive::Strictly)?,
+        })
+    }
+}
+
+fn take_seat(tree: &mut ParamTree) -> Result<Seat, ConfigError> {
+    match tree.take("seat") {
+        None => Err(missing(tree, "seat", "white or grey")),
+        Some((v, origin)) => {
+            text(&v).and_then(Seat::from_name).ok_or_else(|| invalid(origin, "seat", &v, "expected white or grey"))
+        }
+    }
+}
+
 /// Who the agent plays with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Partner {
@@ -91,12 +171,7 @@ impl NodeParams for WorldParams {
 impl NodeParams for AgentParams {
     const NAMES: &'static [&'static str] = &["seat", "partner", "discovery_timeout", "observers", "world_timeout"];
     fn take(tree: &mut ParamTree) -> Result<Self, ConfigError> {
-        let seat = match tree.take("seat") {
-            None => return Err(missing(tree, "seat", "white or grey")),
-            Some((v, origin)) => text(&v)
-                .and_then(Seat::from_name)
-                .ok_or_else(|| invalid(origin, "seat", &v, "expected white or grey"))?,
-        };
+        let seat = take_seat(tree)?;
         let partner = match tree.take("partner") {
             None => Partner::Model,
             Some((v, origin)) => match text(&v) {

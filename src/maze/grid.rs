@@ -70,6 +70,22 @@ impl Move {
         }
     }
 
+    /// Lower-case name, as the participant page and `responses.csv` write it.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Move::Up => "up",
+            Move::Down => "down",
+            Move::Left => "left",
+            Move::Right => "right",
+            Move::Wait => "wait",
+        }
+    }
+
+    /// From its [`Move::name`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+
     fn delta(self) -> (i32, i32) {
         match self {
             Move::Up => (-1, 0),

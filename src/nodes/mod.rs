@@ -3,6 +3,8 @@
 //! `World`, `AgentSession` and `AgentRuntime`; the science is in the core.
 
 pub mod agent;
+pub mod participant;
+pub mod participant_web;
 pub mod recorder;
 pub mod replay;
 pub mod rosout;

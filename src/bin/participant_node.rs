@@ -1,0 +1,6 @@
+//! `participant_node`: a person's seat as a web page over ROS 2
+//! (`--ros-args --params-file config/X.yaml -p seat:=white [-p http_port:=8080]`).
+
+fn main() -> std::process::ExitCode {
+    interactive_inference::nodes::node_main("participant_node", interactive_inference::nodes::participant::run)
+}
