@@ -54,6 +54,10 @@ pub struct ParticipantParams {
     pub http_port: u16,
     /// Practice trials against a local model partner before the recorded ones (default 2).
     pub practice_trials: u32,
+    /// `page` (default): the person reads the instructions and practises in the page first;
+    /// `teleop`: the seat plays at once, moved by `cmd_vel` (Twist) or `joy` (Joy), and the
+    /// page only shows the maze.
+    pub teleop: bool,
     /// The world's step time limit, for the page's countdown (default 10 s, as the world's;
     /// 0 hides it). One `-p step_timeout:=…` serves both nodes.
     pub step_timeout: Duration,
@@ -72,6 +76,7 @@ impl NodeParams for ParticipantParams {
         "http_address",
         "http_port",
         "practice_trials",
+        "input",
         "step_timeout",
         "discovery_timeout",
         "observers",
@@ -100,8 +105,17 @@ impl NodeParams for ParticipantParams {
                 .map(|n| n as u32)
                 .ok_or_else(|| invalid(origin, "practice_trials", &v, "expected a count 0..100"))?,
         };
+        let teleop = match tree.take("input") {
+            None => false,
+            Some((v, origin)) => match text(&v) {
+                Some("page") => false,
+                Some("teleop") => true,
+                _ => return Err(invalid(origin, "input", &v, "expected page or teleop")),
+            },
+        };
         Ok(Self {
             seat,
+            teleop,
             http_address,
             http_port,
             practice_trials,

@@ -12,6 +12,7 @@ pub(crate) mod msg_def;
 pub(crate) mod msgs;
 pub(crate) mod schema;
 pub(crate) mod std_types;
+pub mod teleop;
 pub mod topics;
 
 pub use cdr::{decode, encode, CDR_LE_HEADER};
@@ -19,7 +20,7 @@ pub use msg_def::{parse as parse_msg_definition, MsgDefinition, MsgField};
 pub use msgs::{AgentAction, AgentDiagnostics, MazeLayout, RosMessage, Time, TrialOutcome, WorldState, PACKAGE};
 pub use schema::MessageSchema;
 pub use std_types::{
-    agent_pose, cell_pose, maze_markers, ColorRGBA, CompressedImage, Header, Marker, MarkerArray, MeshFile, Point,
-    Pose, PoseStamped, Quaternion, StdString, TypeName, UVCoordinate, MAZE_FRAME,
+    agent_pose, cell_pose, maze_markers, ColorRGBA, CompressedImage, Header, Joy, Marker, MarkerArray, MeshFile, Point,
+    Pose, PoseStamped, Quaternion, StdString, Twist, TypeName, UVCoordinate, MAZE_FRAME,
 };
 pub use topics::{Topic, TopicIndex, TopicQos, Typed};

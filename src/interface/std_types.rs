@@ -194,6 +194,36 @@ impl TypeName for MarkerArray {
     const NAME: &'static str = "MarkerArray";
 }
 
+/// `geometry_msgs/Twist`, as `teleop_twist_keyboard` publishes it on `cmd_vel`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Twist {
+    /// Linear velocity (a Vector3).
+    pub linear: Point,
+    /// Angular velocity (a Vector3).
+    pub angular: Point,
+}
+
+/// `sensor_msgs/Joy`, as the `joy` node publishes it on `joy`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Joy {
+    /// Header.
+    pub header: Header,
+    /// Axes, each in [-1, 1].
+    pub axes: Vec<f32>,
+    /// Buttons, 1 when pressed.
+    pub buttons: Vec<i32>,
+}
+
+impl TypeName for Twist {
+    const PACKAGE: &'static str = "geometry_msgs";
+    const NAME: &'static str = "Twist";
+}
+
+impl TypeName for Joy {
+    const PACKAGE: &'static str = "sensor_msgs";
+    const NAME: &'static str = "Joy";
+}
+
 /// Frame of the maze: x = column, y = −row (rows grow downwards), one unit per cell.
 pub const MAZE_FRAME: &str = "maze";
 

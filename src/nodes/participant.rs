@@ -10,7 +10,7 @@ use crate::config::{NodeConfig, ParticipantParams};
 use crate::dyad::Experiment;
 use crate::error::NodeError;
 use crate::interface::boundary::{self, Session};
-use crate::interface::topics;
+use crate::interface::{teleop, topics, Joy, Twist};
 use crate::maze::Role;
 use crate::protocol::{practice_experiment, ParticipantSeat, Phase, PracticeSession, SeatView};
 use crate::ros_args::RosArgs;
@@ -30,12 +30,17 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     println!("participant page: http://{}/", server.addr);
     log::info!("{seat}: participant page at http://{}/", server.addr);
     let mut person = ParticipantSeat::new(seat, (1, exp.runs as u32), exp.trials as u32, false);
-    smol::block_on(read_and_practice(&server, &exp, &params, &mut person))?;
+    if params.teleop {
+        person.start(false);
+    } else {
+        smol::block_on(read_and_practice(&server, &exp, &params, &mut person))?;
+    }
 
     let (_context, mut node) = make_node(args, &format!("{seat}_participant"))?;
     let states = subscription(&mut node, args, topics::STATE)?;
     let outcomes = subscription(&mut node, args, topics::OUTCOME)?;
     let actions = publisher(&mut node, args, topics::ACTION)?;
+    let teleop = Teleop::new(&mut node, args)?;
     let executor = smol::Executor::new();
     super::spin(&executor, &mut node, args)?;
     smol::block_on(executor.run(async {
@@ -53,12 +58,32 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         let mut release_at = None;
         let mut rejected = 0usize;
         while !person.is_done() {
-            match wake(&server, release_at, next_seat_input(&states, &outcomes, &session)).await {
-                Wake::Dds(Next::Input(input)) => {
+            let dds =
+                smol::future::or(async { Dds::Seat(next_seat_input(&states, &outcomes, &session).await) }, async {
+                    if params.teleop {
+                        Dds::Teleop(teleop.next().await)
+                    } else {
+                        std::future::pending().await
+                    }
+                });
+            match wake(&server, release_at, dds).await {
+                Wake::Dds(Dds::Teleop(Ok(r#move))) => {
+                    let Some(key) = person.waiting_for() else { continue };
+                    if let Ok(action) = person.on_move(key, r#move) {
+                        let wire = boundary::action(&action, now_stamp());
+                        actions.publish(wire).map_err(|e| NodeError::Io(format!("{e:?}")))?;
+                        last_heard = Instant::now();
+                    }
+                }
+                Wake::Dds(Dds::Teleop(Err(why))) => {
+                    rejected += 1;
+                    log_rejection(rejected, &why);
+                }
+                Wake::Dds(Dds::Seat(Next::Input(input))) => {
                     last_heard = Instant::now();
                     person.on_input(input);
                 }
-                Wake::Dds(Next::Idle) => {
+                Wake::Dds(Dds::Seat(Next::Idle)) => {
                     let thinking = person.view().phase == Phase::YourMove;
                     if !thinking && last_heard.elapsed() > params.world_timeout {
                         return Err(NodeError::Timeout(format!(
@@ -67,7 +92,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                         )));
                     }
                 }
-                Wake::Dds(Next::Rejected(why)) => {
+                Wake::Dds(Dds::Seat(Next::Rejected(why))) => {
                     rejected += 1;
                     log_rejection(rejected, &why);
                 }
@@ -144,6 +169,48 @@ async fn read_and_practice(
 
 async fn command(server: &PageServer) -> Result<PageCommand, NodeError> {
     server.commands.recv().await.map_err(|_| NodeError::Io("the page server stopped".into()))
+}
+
+enum Dds {
+    Seat(Next),
+    Teleop(Result<crate::maze::Move, String>),
+}
+
+/// The teleop inputs of a seat: `cmd_vel` (Twist) and `joy` (Joy), relative to the namespace
+/// and remappable like every topic (`-r cmd_vel:=/teleop/cmd_vel`).
+struct Teleop {
+    twist: ros2_client::Subscription<Twist>,
+    joy: ros2_client::Subscription<Joy>,
+}
+
+impl Teleop {
+    fn new(node: &mut ros2_client::Node, args: &RosArgs) -> Result<Self, NodeError> {
+        let qos = super::reader_qos();
+        let twist = super::dds_topic::<Twist>(node, args, "cmd_vel", &qos)?;
+        let joy = super::dds_topic::<Joy>(node, args, "joy", &qos)?;
+        let io = |e: &dyn std::fmt::Display| NodeError::Io(format!("teleop subscription: {e}"));
+        Ok(Self {
+            twist: node.create_subscription::<Twist>(&twist, Some(qos.clone())).map_err(|e| io(&e))?,
+            joy: node.create_subscription::<Joy>(&joy, Some(qos)).map_err(|e| io(&e))?,
+        })
+    }
+
+    /// The next move asked for (a Joy at rest is skipped), or why a message was refused.
+    async fn next(&self) -> Result<crate::maze::Move, String> {
+        loop {
+            let got = smol::future::or(
+                async { self.twist.async_take().await.map(|(t, _)| teleop::twist_move(&t).map(Some)) },
+                async { self.joy.async_take().await.map(|(j, _)| teleop::joy_move(&j)) },
+            )
+            .await;
+            match got {
+                Ok(Ok(Some(m))) => return Ok(m),
+                Ok(Ok(None)) => {}
+                Ok(Err(why)) => return Err(why),
+                Err(e) => return Err(format!("unreadable teleop message: {e:?}")),
+            }
+        }
+    }
 }
 
 enum Wake<T> {

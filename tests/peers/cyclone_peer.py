@@ -8,6 +8,9 @@
   forge                         publish malformed (and one forged) world states during trial 1
   impostor --seat white --from-trial 2
                                 answer every world state for the seat with a wait
+  teleop --via twist|joy --path UULLD --trials N
+                                drive a participant_node seat (-p input:=teleop) with Twist on
+                                cmd_vel or Joy on joy, one per state, print the outcomes
 
 Environment: PEER_DOMAIN (DDS domain, default 0). Types are the DDS forms of msg/*.msg
 (`pkg::msg::dds_::Name_`), XCDR1, topics `rt/<name>`, QoS as rclpy's defaults.
@@ -149,6 +152,21 @@ class Vector3(IdlStruct, typename="geometry_msgs::msg::dds_::Vector3_"):
     x: float64
     y: float64
     z: float64
+
+
+@dataclass
+@annotate.final
+class Twist(IdlStruct, typename="geometry_msgs::msg::dds_::Twist_"):
+    linear: Vector3
+    angular: Vector3
+
+
+@dataclass
+@annotate.final
+class Joy(IdlStruct, typename="sensor_msgs::msg::dds_::Joy_"):
+    header: Header
+    axes: sequence[float32]
+    buttons: sequence[int32]
 
 
 @dataclass
@@ -336,6 +354,49 @@ def seat(dp, args):
     print(json.dumps({"outcomes": outcomes}))
 
 
+def teleop(dp, args):
+    """Drives a seat as a ROS teleop tool would: for each new state, the plan's move as a Twist
+    on cmd_vel (teleop_twist_keyboard) or a Joy on joy (the joy node), per the documented
+    mapping; prints the outcomes it saw."""
+    state_reader = DataReader(dp, Topic(dp, "rt/world/state", WorldState, qos=qos()), qos=qos())
+    outcome_reader = DataReader(dp, Topic(dp, "rt/world/outcome", TrialOutcome, qos=qos()), qos=qos())
+    if args.via == "twist":
+        writer = DataWriter(dp, Topic(dp, "rt/cmd_vel", Twist, qos=qos()), qos=qos())
+        speeds = {"U": (1.0, 0.0), "D": (-1.0, 0.0), "L": (0.0, 1.0), "R": (0.0, -1.0), "W": (0.0, 0.0)}
+        send = lambda m: writer.write(Twist(Vector3(speeds[m][0], 0.0, 0.0), Vector3(0.0, 0.0, speeds[m][1])))
+    else:
+        writer = DataWriter(dp, Topic(dp, "rt/joy", Joy, qos=qos()), qos=qos())
+        sticks = {"U": ([0.0, 1.0], 0), "D": ([0.0, -1.0], 0), "L": ([1.0, 0.0], 0), "R": ([-1.0, 0.0], 0), "W": ([0.0, 0.0], 1)}
+        def send(m):
+            writer.write(Joy(Header(Time(0, 0), ""), sticks[m][0], [sticks[m][1]]))
+            writer.write(Joy(Header(Time(0, 0), ""), [0.0, 0.0], [0]))  # released: no move
+    # Pose readers too, so that a world started with observers:=1 waits for this peer and no
+    # state is published before it listens.
+    poses = [DataReader(dp, Topic(dp, f"rt/agents/{s}/pose", PoseStamped, qos=qos()), qos=qos()) for s in ("white", "grey")]
+    seat_index = {"white": 0, "grey": 1}[args.seat]
+    outcomes, current, sent_at = [], None, 0.0
+    deadline = time.time() + args.timeout
+    while len(outcomes) < args.trials and time.time() < deadline:
+        for reader in poses:
+            reader.take(N=10)
+        for s in state_reader.take(N=10):
+            if isinstance(s, WorldState):
+                current, sent_at = s, 0.0
+        # Like a held key (teleop_twist_keyboard repeats at its rate), the move for the latest
+        # state is sent again until the next state comes: a sample sent before the seat matched
+        # the writer, or before it saw the state, is not lost. The seat takes one per step.
+        if current is not None and time.time() - sent_at > 0.2:
+            send(args.path[current.step - 1] if current.step <= len(args.path) else "W")
+            sent_at = time.time()
+        for o in outcome_reader.take(N=10):
+            if isinstance(o, TrialOutcome):
+                outcomes.append({"trial": o.trial, "outcome": o.outcome, "steps": o.steps,
+                                 "final_cell": list(o.final_cells)[seat_index]})
+                current = None
+        time.sleep(0.001)
+    print(json.dumps({"outcomes": outcomes}))
+
+
 def garbage(dp, args):
     """Publishes hostile actions for a while, blind (it reads nothing, so it cannot be mistaken
     for an agent): unknown agents, moves out of range, and steps and trials that are not played."""
@@ -404,7 +465,8 @@ def impostor(dp, args):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("mode", choices=["observe", "seat", "garbage", "forge", "impostor"])
+    ap.add_argument("mode", choices=["observe", "seat", "garbage", "forge", "impostor", "teleop"])
+    ap.add_argument("--via", choices=["twist", "joy"], default="twist")
     ap.add_argument("--trials", type=int, default=0)
     ap.add_argument("--seat", default="white")
     ap.add_argument("--path", default="UULLD")
@@ -412,7 +474,8 @@ def main():
     ap.add_argument("--from-trial", type=int, default=1)
     args = ap.parse_args()
     dp = DomainParticipant(int(os.environ.get("PEER_DOMAIN", "0")))
-    {"observe": observe, "seat": seat, "garbage": garbage, "forge": forge, "impostor": impostor}[args.mode](dp, args)
+    {"observe": observe, "seat": seat, "garbage": garbage, "forge": forge, "impostor": impostor,
+     "teleop": teleop}[args.mode](dp, args)
     sys.stdout.flush()
 
 
