@@ -392,7 +392,9 @@ def teleop(dp, args):
             if isinstance(o, TrialOutcome):
                 outcomes.append({"trial": o.trial, "outcome": o.outcome, "steps": o.steps,
                                  "final_cell": list(o.final_cells)[seat_index]})
-                current = None
+                # The next trial's first state may have come before this outcome: keep it.
+                if current is not None and current.trial == o.trial:
+                    current = None
         time.sleep(0.001)
     print(json.dumps({"outcomes": outcomes}))
 
