@@ -16,10 +16,11 @@
 //! | joint maze model | [`maze`] | none |
 //! | the dyad's agents, world, experiment, draws and records | [`dyad`] | none |
 //! | the lock-step protocol: world and seat machines, the offline driver | [`protocol`], [`batch`] | none (threads only) |
+//! | study sessions: the study file, the condition order (Latin square), blocks and seeds | [`study`] | none |
 //! | analyses: metrics, summaries, first-step analyses, rows from messages | [`analysis`] | none |
 //! | ROS 2 interface: messages, CDR, the wire boundary, the topic registry (no DDS) | [`interface`], [`ros_args`] | none |
 //! | edges: configs and parameters, outputs, golden traces, figures, bags, the CLI binary | [`config`], [`output`], [`trace`], [`plot`], [`bag`] | files |
-//! | ROS 2 nodes over DDS (ros2-client, smol): world, agent, recorder, replay | [`nodes`], `src/bin/` | DDS |
+//! | ROS 2 nodes over DDS (ros2-client, smol): world, agent, recorder, replay, a person's seat | [`nodes`], `src/bin/` | DDS, HTTP |
 //!
 //! ## Where the paper's equations live
 //!
@@ -89,4 +90,5 @@ pub mod output;
 pub mod plot;
 pub mod protocol;
 pub mod ros_args;
+pub mod study;
 pub mod trace;

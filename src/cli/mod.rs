@@ -23,6 +23,7 @@ mod policy_values;
 mod replay;
 mod replay_trace;
 mod simulate;
+mod study;
 mod summarize;
 
 use clap::{Parser, Subcommand};
@@ -66,6 +67,9 @@ enum Command {
     /// Replay a bag: republish its topics at the recorded timing (`--speed`, `--topics`), or
     /// play one recorded participant's actions into a live world (`--seat`).
     Replay(replay::Args),
+    /// Run a participant's session of a study (conditions in a counterbalanced order, blocks,
+    /// practice): the nodes per block, one folder per session; `--resume` after a crash.
+    Study(study::Args),
     /// Record the interaction topics of a live run into a bag (the recorder node):
     /// `record --ros-args --params-file FILE -p out:=DIR`.
     Record {
@@ -85,6 +89,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Plot(a) => plot_cmd::run(a),
         Command::Analyze(a) => analyze::run(a),
         Command::Replay(a) => replay::run(a),
+        Command::Study(a) => study::run(a),
         Command::Repair { bag } => {
             use interactive_inference::bag::{repair, RepairReport};
             match repair(&bag)? {

@@ -20,7 +20,7 @@ pub(crate) mod raw;
 mod tree;
 mod validate;
 
-pub use node_params::{AgentParams, NodeParams, ParticipantParams, Partner, RecorderParams, WorldParams};
+pub use node_params::{AgentParams, NodeParams, ParticipantParams, Partner, RecorderParams, WorldParams, MAX_SECONDS};
 pub use raw::{RawAgent, RawChanges, RawMaze, RawParams};
 pub(crate) use tree::read_limited;
 pub use tree::{ParamSource, ParamTree, MAX_DEPTH, MAX_FILE_BYTES};
@@ -93,6 +93,11 @@ pub struct NodeConfig<P> {
 /// parameters they do not declare. Any other name is an experiment key, checked as such.
 const NODE_PARAMETERS: [&[&str]; 4] =
     [WorldParams::NAMES, AgentParams::NAMES, RecorderParams::NAMES, ParticipantParams::NAMES];
+
+/// Whether `name` is a node's own parameter (any node's), not the experiment's.
+pub fn is_node_parameter(name: &str) -> bool {
+    NODE_PARAMETERS.iter().any(|names| names.contains(&name))
+}
 
 impl<P: NodeParams> NodeConfig<P> {
     /// Merges the parameter file and the `-p` overrides of `args`, takes the node's parameters

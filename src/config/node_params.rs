@@ -23,6 +23,9 @@ pub struct WorldParams {
     pub observers: usize,
     /// Shortest wall time per step, so that people can follow (default 0).
     pub step_period: Duration,
+    /// A stopped session's record (a prelude file, written by `study --resume`): the world
+    /// replays its trials and goes on with the next (decision 0020).
+    pub resume_from: Option<PathBuf>,
 }
 
 /// The agent node's parameters.
@@ -40,6 +43,8 @@ pub struct AgentParams {
     /// How long the agent waits without any message from the world before it leaves
     /// (default 30 s; keep it above the world's `step_timeout`).
     pub world_timeout: Duration,
+    /// A stopped session's record: the agent replays its trials and goes on (decision 0020).
+    pub resume_from: Option<PathBuf>,
 }
 
 /// The participant node's parameters (issue 10): a person's seat served as a web page.
@@ -68,6 +73,12 @@ pub struct ParticipantParams {
     /// How long it waits without any message from the world, while not waiting for the person,
     /// before it leaves (default 60 s).
     pub world_timeout: Duration,
+    /// How long a trial's result stays on the page: the pause between trials (default 1.5 s).
+    pub result_shown: Duration,
+    /// Where each move is appended as a row (`responses.csv`, issue 10); none by default.
+    pub responses: Option<PathBuf>,
+    /// A stopped session's record: the seat goes on after its last ended trial (decision 0020).
+    pub resume_from: Option<PathBuf>,
 }
 
 impl NodeParams for ParticipantParams {
@@ -81,6 +92,9 @@ impl NodeParams for ParticipantParams {
         "discovery_timeout",
         "observers",
         "world_timeout",
+        "result_shown",
+        "responses",
+        "resume_from",
     ];
     fn take(tree: &mut ParamTree) -> Result<Self, ConfigError> {
         let seat = take_seat(tree)?;
@@ -123,6 +137,9 @@ impl NodeParams for ParticipantParams {
             discovery_timeout: take_seconds(tree, "discovery_timeout", 30.0, Positive::Strictly)?,
             observers: take_count(tree, "observers")?,
             world_timeout: take_seconds(tree, "world_timeout", 60.0, Positive::Strictly)?,
+            result_shown: take_seconds(tree, "result_shown", 1.5, Positive::OrZero)?,
+            responses: take_path(tree, "responses")?,
+            resume_from: take_path(tree, "resume_from")?,
         })
     }
 }
@@ -159,6 +176,8 @@ pub struct RecorderParams {
     pub out: PathBuf,
     /// Longest wait for a world to appear.
     pub discovery_timeout: Duration,
+    /// A resumed session's record: its trials are not played again, so not waited for.
+    pub resume_from: Option<PathBuf>,
 }
 
 /// Parameters a node declares: their names, and how they are read from the tree.
@@ -170,7 +189,8 @@ pub trait NodeParams: Sized {
 }
 
 impl NodeParams for WorldParams {
-    const NAMES: &'static [&'static str] = &["out", "step_timeout", "discovery_timeout", "observers", "step_period"];
+    const NAMES: &'static [&'static str] =
+        &["out", "step_timeout", "discovery_timeout", "observers", "step_period", "resume_from"];
     fn take(tree: &mut ParamTree) -> Result<Self, ConfigError> {
         Ok(Self {
             out: take_path(tree, "out")?,
@@ -178,12 +198,14 @@ impl NodeParams for WorldParams {
             discovery_timeout: take_seconds(tree, "discovery_timeout", 30.0, Positive::Strictly)?,
             observers: take_count(tree, "observers")?,
             step_period: take_seconds(tree, "step_period", 0.0, Positive::OrZero)?,
+            resume_from: take_path(tree, "resume_from")?,
         })
     }
 }
 
 impl NodeParams for AgentParams {
-    const NAMES: &'static [&'static str] = &["seat", "partner", "discovery_timeout", "observers", "world_timeout"];
+    const NAMES: &'static [&'static str] =
+        &["seat", "partner", "discovery_timeout", "observers", "world_timeout", "resume_from"];
     fn take(tree: &mut ParamTree) -> Result<Self, ConfigError> {
         let seat = take_seat(tree)?;
         let partner = match tree.take("partner") {
@@ -200,16 +222,18 @@ impl NodeParams for AgentParams {
             discovery_timeout: take_seconds(tree, "discovery_timeout", 30.0, Positive::Strictly)?,
             observers: take_count(tree, "observers")?,
             world_timeout: take_seconds(tree, "world_timeout", 30.0, Positive::Strictly)?,
+            resume_from: take_path(tree, "resume_from")?,
         })
     }
 }
 
 impl NodeParams for RecorderParams {
-    const NAMES: &'static [&'static str] = &["out", "discovery_timeout"];
+    const NAMES: &'static [&'static str] = &["out", "discovery_timeout", "resume_from"];
     fn take(tree: &mut ParamTree) -> Result<Self, ConfigError> {
         Ok(Self {
             out: take_path(tree, "out")?.ok_or_else(|| missing(tree, "out", "the bag directory"))?,
             discovery_timeout: take_seconds(tree, "discovery_timeout", 30.0, Positive::Strictly)?,
+            resume_from: take_path(tree, "resume_from")?,
         })
     }
 }

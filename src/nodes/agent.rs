@@ -9,7 +9,7 @@ use crate::dyad::{SeededDraws, Stream};
 use crate::error::NodeError;
 use crate::interface::boundary::{self, Session};
 use crate::interface::{from_core, topics, AgentAction, AgentDiagnostics};
-use crate::protocol::{AgentReply, AgentSeat};
+use crate::protocol::{fast_forward, AgentReply, AgentSeat};
 use crate::ros_args::RosArgs;
 use ros2_client::Publisher;
 use std::time::Instant;
@@ -17,13 +17,21 @@ use std::time::Instant;
 /// Runs one seat for every run and trial of the experiment in `--params-file`.
 pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let cfg = NodeConfig::<AgentParams>::from_ros_args(args)?;
-    let (params, mut exp) = (cfg.params, cfg.experiment.experiment);
+    let params = cfg.params;
     // A partner outside the model (a person, a replay) may match none of the agent's plans:
     // re-plan from the current belief at every step (decision 0012).
-    if let Some(filter) = params.partner.policy_filter() {
-        exp.variant.policy_filter = filter;
-    }
+    let exp = super::prelude::agents_experiment(&cfg.experiment.experiment, params.partner);
     let seat = params.seat;
+    // A resumed session: the agent replays what it recorded, beliefs and all (decision 0020).
+    let prelude = params.resume_from.as_deref().map(super::prelude::load).transpose()?;
+    let runs = (1, exp.runs as u32);
+    let draws = |s| SeededDraws::new(exp.seed, s);
+    let mut agent = match &prelude {
+        Some(p) => fast_forward(&exp, &p.prelude, draws)?
+            .take_agent(seat)
+            .ok_or_else(|| NodeError::Setup(format!("-p seat:={seat}: the prelude's person plays that seat")))?,
+        None => AgentSeat::new(&exp, seat, runs, draws(Stream::Seat(seat))),
+    };
     let (_context, mut node) = make_node(args, &format!("{seat}_agent"))?;
     let states = subscription(&mut node, args, topics::STATE)?;
     let outcomes = subscription(&mut node, args, topics::OUTCOME)?;
@@ -45,8 +53,6 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
             return Err(NodeError::Timeout(format!("no world node matched within {:?}", params.discovery_timeout)));
         }
         let session = Session::of(&exp);
-        let runs = (1, exp.runs as u32);
-        let mut agent = AgentSeat::new(&exp, seat, runs, SeededDraws::new(exp.seed, Stream::Seat(seat)));
         let mut rejected = 0usize;
         // A world killed outright is still matched until its lease expires: silence is what
         // tells. world_timeout is kept above the world's step_timeout (a partner may think);

@@ -5,8 +5,10 @@
 pub mod agent;
 pub mod participant;
 pub mod participant_web;
+pub mod prelude;
 pub mod recorder;
 pub mod replay;
+pub mod responses;
 pub mod rosout;
 pub mod watchdog;
 pub mod world;

@@ -5,31 +5,36 @@
 //! only then does it offer its action writer, so the world waits for the person (decision 0019).
 
 use super::participant_web::{self, PageCommand, PageServer};
+use super::responses::{Input, Responses};
 use super::{log_rejection, make_node, next_seat_input, now_stamp, publisher, subscription, wait_until, Next};
 use crate::config::{NodeConfig, ParticipantParams};
 use crate::dyad::Experiment;
 use crate::error::NodeError;
 use crate::interface::boundary::{self, Session};
 use crate::interface::{teleop, topics, Joy, Twist};
+use crate::maze::Move;
 use crate::maze::Role;
-use crate::protocol::{practice_experiment, ParticipantSeat, Phase, PracticeSession, SeatView};
+use crate::protocol::{
+    practice_experiment, MoveRefusal, ParticipantSeat, Phase, PracticeSession, SeatView, StepKey, TrialKey,
+};
 use crate::ros_args::RosArgs;
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
-
-/// How long a trial's result stays on the page before the next trial is shown.
-pub const RESULT_SHOWN: Duration = Duration::from_millis(1500);
 
 /// Serves the page and plays the seat for every trial of the experiment in `--params-file`.
 pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let cfg = NodeConfig::<ParticipantParams>::from_ros_args(args)?;
     let (params, exp) = (cfg.params, cfg.experiment.experiment);
     let seat = params.seat;
+    // Refuse an existing responses file, and check a prelude, before anything is served.
+    let mut responses = params.responses.as_deref().map(Responses::create).transpose()?;
+    let resume_after = resume_point(&params)?;
     let server = participant_web::serve(SocketAddr::new(params.http_address, params.http_port), layout(&exp, &params))?;
     // On stdout, so that a launcher (or a test) knows where the page is when the port was 0.
     println!("participant page: http://{}/", server.addr);
     log::info!("{seat}: participant page at http://{}/", server.addr);
     let mut person = ParticipantSeat::new(seat, (1, exp.runs as u32), exp.trials as u32, false);
+    resume_after.inspect(|&last| person.resume_after(last));
     if params.teleop {
         person.start(false);
     } else {
@@ -69,9 +74,8 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
             match wake(&server, release_at, dds).await {
                 Wake::Dds(Dds::Teleop(Ok(r#move))) => {
                     let Some(key) = person.waiting_for() else { continue };
-                    if let Ok(action) = person.on_move(key, r#move) {
-                        let wire = boundary::action(&action, now_stamp());
-                        actions.publish(wire).map_err(|e| NodeError::Io(format!("{e:?}")))?;
+                    let moved = (key, r#move, Input::Teleop);
+                    if take_move(&mut person, (&actions, &mut responses), moved, (Instant::now(), None))?.is_ok() {
                         last_heard = Instant::now();
                     }
                 }
@@ -96,20 +100,21 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                     rejected += 1;
                     log_rejection(rejected, &why);
                 }
-                Wake::Page(PageCommand::Move { key, r#move, practice: false, .. }) => match person.on_move(key, r#move)
-                {
-                    Ok(action) => {
-                        let wire = boundary::action(&action, now_stamp());
-                        actions.publish(wire).map_err(|e| NodeError::Io(format!("{e:?}")))?;
-                        last_heard = Instant::now();
+                Wake::Page(PageCommand::Move { key, r#move, practice: false, received, page_ms }) => {
+                    let moved = (key, r#move, Input::Page);
+                    match take_move(&mut person, (&actions, &mut responses), moved, (received, page_ms))? {
+                        Ok(()) => last_heard = Instant::now(),
+                        Err(why) => log::info!("{seat}: page move not taken: {why}"),
                     }
-                    Err(why) => log::info!("{seat}: page move not taken: {why}"),
-                },
+                }
                 Wake::Page(_) => {}
                 Wake::Release => person.release(),
                 Wake::Closed => return Err(NodeError::Io("the page server stopped".into())),
             }
-            release_at = next_release(&person.view(), release_at);
+            release_at = next_release(&person.view(), release_at, params.result_shown);
+            if let Some(r) = &mut responses {
+                r.showing(&person.view());
+            }
             server.show(view(&person.view(), true, &exp));
         }
         log::info!(
@@ -119,6 +124,35 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         super::linger_for_delivery().await;
         Ok(())
     }))
+}
+
+/// The last trial a resumed session ended (`resume_from`), checked before anything is served.
+fn resume_point(params: &ParticipantParams) -> Result<Option<TrialKey>, NodeError> {
+    let Some(prelude) = params.resume_from.as_deref().map(super::prelude::load).transpose()? else {
+        return Ok(None);
+    };
+    let last = prelude.prelude.trials.last().map(|t| t.key);
+    last.map(Some)
+        .ok_or_else(|| NodeError::Setup(format!("-p resume_from: the prelude holds no trial ({})", params.seat)))
+}
+
+/// A move for step `key`: if the seat takes it, published as the seat's action and appended
+/// to `responses.csv`; `received` is when it came, `page_ms` the page's reaction time.
+fn take_move(
+    person: &mut ParticipantSeat,
+    (actions, responses): (&ros2_client::Publisher<crate::interface::AgentAction>, &mut Option<Responses>),
+    (key, r#move, input): (StepKey, Move, Input),
+    (received, page_ms): (Instant, Option<f64>),
+) -> Result<Result<(), MoveRefusal>, NodeError> {
+    let action = match person.on_move(key, r#move) {
+        Ok(action) => action,
+        Err(why) => return Ok(Err(why)),
+    };
+    actions.publish(boundary::action(&action, now_stamp())).map_err(|e| NodeError::Io(format!("{e:?}")))?;
+    if let Some(r) = responses {
+        r.moved(&person.view(), (r#move, input), received, page_ms)?;
+    }
+    Ok(Ok(()))
 }
 
 /// Instructions, then the practice trials (if any) and their introduction, until the person
@@ -156,11 +190,11 @@ async fn read_and_practice(
             Wake::Closed => return Err(NodeError::Io("the page server stopped".into())),
             _ => {}
         }
-        release_at = next_release(&session.view(), release_at);
+        release_at = next_release(&session.view(), release_at, params.result_shown);
     }
     // The practice's last result, then its introduction again: "practice over, begin".
     server.show(view(&session.view(), false, exp));
-    smol::Timer::after(RESULT_SHOWN).await;
+    smol::Timer::after(params.result_shown).await;
     show(person, true);
     while !matches!(command(server).await?, PageCommand::Begin) {}
     person.begin_trials();
@@ -245,9 +279,9 @@ async fn wake<T>(
 }
 
 /// When to release the result on show: kept while shown, set when a result appears.
-fn next_release(view: &SeatView, current: Option<Instant>) -> Option<Instant> {
+fn next_release(view: &SeatView, current: Option<Instant>, shown: Duration) -> Option<Instant> {
     match view.phase {
-        Phase::TrialOver => Some(current.unwrap_or_else(|| Instant::now() + RESULT_SHOWN)),
+        Phase::TrialOver => Some(current.unwrap_or_else(|| Instant::now() + shown)),
         _ => None,
     }
 }

@@ -95,7 +95,10 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let mut signals = Signals::new([Signal::Int, Signal::Term]).map_err(|e| io(&e))?;
     let executor = smol::Executor::new();
     super::spin(&executor, &mut node, args)?;
-    let expected = exp.runs * exp.trials;
+    // A resumed session plays only the trials after its prelude (decision 0020).
+    let replayed =
+        params.resume_from.as_deref().map(super::prelude::load).transpose()?.map_or(0, |p| p.prelude.trials.len());
+    let expected = (exp.runs * exp.trials).saturating_sub(replayed);
     smol::block_on(executor.run(async {
         let stopped = std::cell::Cell::new(None);
         let appeared = wait_until(params.discovery_timeout, || {

@@ -17,7 +17,7 @@ use crate::interface::{from_core, AgentAction, AgentDiagnostics, MazeLayout, Tri
 use crate::maze::Seat;
 use crate::output::run_files::AppendFile;
 use crate::output::trials_csv;
-use crate::protocol::{Origin, SeatAction, StepKey, StepState, WorldMachine, WorldOutput};
+use crate::protocol::{fast_forward, Origin, SeatAction, StepKey, StepState, WorldMachine, WorldOutput};
 use crate::ros_args::RosArgs;
 use async_signal::{Signal, Signals};
 use futures::{FutureExt as _, StreamExt as _};
@@ -194,6 +194,17 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let (params, exp) = (&cfg.params, &cfg.experiment.experiment);
     // Refuse a directory that holds a run before anything starts.
     let files = params.out.as_deref().map(RunFiles::create).transpose()?;
+    // A resumed session replays what it recorded before anything opens (decision 0020).
+    let prelude = params.resume_from.as_deref().map(super::prelude::load).transpose()?;
+    let replayed_exp = prelude.as_ref().map(|p| super::prelude::agents_experiment(exp, p.agent_partner));
+    let start = match (&prelude, &replayed_exp) {
+        (Some(p), Some(replayed)) => {
+            let resumed = fast_forward(replayed, &p.prelude, |s| SeededDraws::new(exp.seed, s))?;
+            log::info!("resuming after {}: {} trials replayed", resumed.last_ended, p.prelude.trials.len());
+            (resumed.world, resumed.state)
+        }
+        _ => WorldMachine::new(exp, (1, exp.runs as u32), SeededDraws::new(exp.seed, Stream::World))?,
+    };
     let (_context, mut node) = make_node(args, "maze_world")?;
     let io = WorldIo::new(&mut node, args, exp.seats())?;
     // SIGINT (Ctrl-C) and SIGTERM stop the run after writing the complete trials.
@@ -225,7 +236,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
             )));
         }
         log::info!("{}: both agents matched, starting {} runs x {} trials", exp.name, exp.runs, exp.trials);
-        let played = play(exp, (params, files), &io, &mut signals).await?;
+        let played = play(exp, (params, files), start, &io, &mut signals).await?;
         finish(exp, params, &io, played).await
     }))
 }
@@ -234,12 +245,11 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
 async fn play(
     exp: &Experiment,
     (params, files): (&WorldParams, Option<RunFiles>),
+    (mut machine, first): (WorldMachine<'_, SeededDraws>, StepState),
     io: &WorldIo,
     signals: &mut Signals,
 ) -> Result<Played, NodeError> {
     let session = Session::of(exp);
-    let draws = SeededDraws::new(exp.seed, Stream::World);
-    let (mut machine, first) = WorldMachine::new(exp, (1, exp.runs as u32), draws)?;
     let mut played = Played {
         unwritten: Default::default(),
         trials: 0,

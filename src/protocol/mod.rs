@@ -8,6 +8,7 @@
 //! - [`SeatProtocol`]: which states a seat answers and when its trials begin and end.
 //! - [`AgentSeat`]: the active-inference agent in a seat.
 //! - [`ParticipantSeat`]: a person in a seat: the page's phase and one move per shown step.
+//! - [`fast_forward`]: the machines where a stopped session was, from what it recorded.
 //!
 //! They take checked values ([`StepState`], [`SeatAction`], [`TrialEnd`]); wire messages become
 //! those only in `interface::boundary`.
@@ -17,6 +18,7 @@ mod messages;
 mod offline;
 mod participant;
 mod practice;
+mod resume;
 mod seat_protocol;
 mod world_machine;
 
@@ -25,5 +27,6 @@ pub use messages::{FailReason, Origin, SeatAction, StepKey, StepState, TrialEnd,
 pub use offline::run_trials;
 pub use participant::{MoveRefusal, ParticipantSeat, Phase, SeatView};
 pub use practice::{practice_experiment, PracticeSession, PRACTICE_SEED_OFFSET};
+pub use resume::{fast_forward, EndedTrial, Prelude, Resumed};
 pub use seat_protocol::{SeatInput, SeatProtocol, SeatTurn, MAX_PENDING};
 pub use world_machine::{Rejection, WorldMachine, WorldOutput};

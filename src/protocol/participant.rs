@@ -222,9 +222,10 @@ impl ParticipantSeat {
         Ok(SeatAction { seat: self.seat, key, r#move, predicted_other: None })
     }
 
-    /// The trial being played, if any.
-    pub fn playing(&self) -> Option<TrialKey> {
-        self.protocol.current()
+    /// A resumed session (decision 0020): the trials up to `last` ended before; the next one
+    /// is played.
+    pub fn resume_after(&mut self, last: TrialKey) {
+        self.protocol.resume_after(last);
     }
 
     /// Every trial of the session ended.

@@ -92,6 +92,12 @@ impl SeatProtocol {
         }
     }
 
+    /// A resumed session (decision 0020): the trials up to `last` ended before this seat came.
+    pub fn resume_after(&mut self, last: TrialKey) {
+        self.last_ended = Some(last);
+        self.current = None;
+    }
+
     /// The trial being played.
     pub fn current(&self) -> Option<TrialKey> {
         self.current.map(|(k, _)| k)

@@ -141,6 +141,12 @@ impl<'e, D: DrawSource> WorldMachine<'e, D> {
         !self.finished && self.answers.iter().all(Option::is_some)
     }
 
+    /// Frees every seat for whoever answers for it next: a resumed session's seats are taken
+    /// by new nodes (decision 0020).
+    pub fn free_seats(&mut self) {
+        self.owners.iter_mut().for_each(|o| *o = None);
+    }
+
     /// Moves every seat (the world's draws) and returns the next step, or the trial's end.
     pub fn advance(&mut self) -> Result<WorldOutput, SimError> {
         if !self.all_answered() {
