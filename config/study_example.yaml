@@ -15,6 +15,7 @@ blocks_per_condition: 1
 step_timeout: 20                   # seconds a person has for a move; then the trial fails
 pause_between_trials: 2            # seconds a trial's result stays on the page
 http_port: 8080                    # the participant page: http://127.0.0.1:8080/
+live_view_port: 8765               # the experimenter's Foxglove live view: ws://127.0.0.1:8765
 conditions:
   - name: agent_leads_red
     set: {joint_goal: red, grey.role: leader, white.role: follower}

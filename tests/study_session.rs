@@ -19,11 +19,12 @@ const STEP_TIMEOUT_S: f64 = 6.0;
 fn study_file(dir: &Path, port: u16) -> PathBuf {
     let text = format!(
         "study: resume_test\nexperiment: {}\nperson: white\nseed: 99\npractice_trials: 1\n\
-         trials_per_block: {TRIALS}\nstep_timeout: {STEP_TIMEOUT_S}\npause_between_trials: 0.3\nhttp_port: {port}\n\
+         trials_per_block: {TRIALS}\nstep_timeout: {STEP_TIMEOUT_S}\npause_between_trials: 0.3\nhttp_port: {port}\nlive_view_port: {}\n\
          conditions:\n\
          - {{name: person_leads_red, set: {{joint_goal: red, white.role: leader, grey.role: follower}}}}\n\
          - {{name: agent_leads_red, set: {{joint_goal: red, grey.role: leader, white.role: follower}}}}\n",
-        root().join("config/sim2_leader_red.yaml").display()
+        root().join("config/sim2_leader_red.yaml").display(),
+        port + 1
     );
     let path = dir.join("study.yaml");
     std::fs::write(&path, text).unwrap();

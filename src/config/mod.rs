@@ -20,7 +20,9 @@ pub(crate) mod raw;
 mod tree;
 mod validate;
 
-pub use node_params::{AgentParams, NodeParams, ParticipantParams, Partner, RecorderParams, WorldParams, MAX_SECONDS};
+pub use node_params::{
+    AgentParams, LiveViewParams, NodeParams, ParticipantParams, Partner, RecorderParams, WorldParams, MAX_SECONDS,
+};
 pub use raw::{RawAgent, RawChanges, RawMaze, RawParams};
 pub(crate) use tree::read_limited;
 pub use tree::{ParamSource, ParamTree, MAX_DEPTH, MAX_FILE_BYTES};
@@ -91,8 +93,8 @@ pub struct NodeConfig<P> {
 /// Every node's own parameter names. A parameter file or a launch line shared by the nodes may
 /// set any of them: each node reads its own and leaves the others', as ROS 2 nodes ignore
 /// parameters they do not declare. Any other name is an experiment key, checked as such.
-const NODE_PARAMETERS: [&[&str]; 4] =
-    [WorldParams::NAMES, AgentParams::NAMES, RecorderParams::NAMES, ParticipantParams::NAMES];
+const NODE_PARAMETERS: [&[&str]; 5] =
+    [WorldParams::NAMES, AgentParams::NAMES, RecorderParams::NAMES, ParticipantParams::NAMES, LiveViewParams::NAMES];
 
 /// Whether `name` is a node's own parameter (any node's), not the experiment's.
 pub fn is_node_parameter(name: &str) -> bool {

@@ -180,6 +180,44 @@ pub struct RecorderParams {
     pub resume_from: Option<PathBuf>,
 }
 
+/// The live view node's parameters: where its Foxglove WebSocket server listens.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LiveViewParams {
+    /// Loopback unless set (`-p address:=0.0.0.0` for the lab network).
+    pub address: std::net::IpAddr,
+    /// The port (default 8765, Foxglove's; 0: any free port).
+    pub port: u16,
+    /// Longest wait for a world to appear.
+    pub discovery_timeout: Duration,
+    /// A resumed session's record: its trials are not played again, so not waited for.
+    pub resume_from: Option<PathBuf>,
+}
+
+impl NodeParams for LiveViewParams {
+    const NAMES: &'static [&'static str] = &["address", "port", "discovery_timeout", "resume_from"];
+    fn take(tree: &mut ParamTree) -> Result<Self, ConfigError> {
+        let address = match tree.take("address") {
+            None => std::net::IpAddr::from([127, 0, 0, 1]),
+            Some((v, origin)) => text(&v)
+                .and_then(|a| a.parse().ok())
+                .ok_or_else(|| invalid(origin, "address", &v, "expected an IP address, e.g. 127.0.0.1"))?,
+        };
+        let port = match tree.take("port") {
+            None => 8765,
+            Some((v, origin)) => v
+                .as_u64()
+                .and_then(|p| u16::try_from(p).ok())
+                .ok_or_else(|| invalid(origin, "port", &v, "expected a port 0..65535 (0: any free port)"))?,
+        };
+        Ok(Self {
+            address,
+            port,
+            discovery_timeout: take_seconds(tree, "discovery_timeout", 30.0, Positive::Strictly)?,
+            resume_from: take_path(tree, "resume_from")?,
+        })
+    }
+}
+
 /// Parameters a node declares: their names, and how they are read from the tree.
 pub trait NodeParams: Sized {
     /// The names of the parameters, as given after `-p`.

@@ -3,6 +3,7 @@
 //! `World`, `AgentSession` and `AgentRuntime`; the science is in the core.
 
 pub mod agent;
+pub mod live_view;
 pub mod participant;
 pub mod participant_web;
 pub mod prelude;

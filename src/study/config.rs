@@ -25,6 +25,10 @@ struct RawStudy {
     pause_between_trials: f64,
     #[serde(default = "default_port")]
     http_port: u16,
+    #[serde(default = "default_live_view_port")]
+    live_view_port: u16,
+    #[serde(default = "yes")]
+    live_view: bool,
     conditions: Vec<RawCondition>,
 }
 
@@ -34,6 +38,14 @@ fn one() -> u32 {
 
 fn default_port() -> u16 {
     8080
+}
+
+fn default_live_view_port() -> u16 {
+    8765
+}
+
+fn yes() -> bool {
+    true
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -80,6 +92,8 @@ pub struct StudyConfig {
     pub pause_between_trials: f64,
     /// The participant page's port on loopback (0: any free port).
     pub http_port: u16,
+    /// The experimenter's live view (Foxglove WebSocket) port on loopback, if it runs.
+    pub live_view_port: Option<u16>,
     /// The conditions, in the file's order (the Latin square permutes them).
     pub conditions: Vec<Condition>,
 }
@@ -149,6 +163,7 @@ impl StudyConfig {
             step_timeout,
             pause_between_trials,
             http_port: raw.http_port,
+            live_view_port: raw.live_view.then_some(raw.live_view_port),
             conditions,
         })
     }
@@ -210,6 +225,9 @@ mod tests {
         assert_eq!(s.experiment, Path::new("config/sim2_leader_red.yaml"));
         assert_eq!(s.conditions[0].set[1], ("grey.role".to_string(), "leader".to_string()));
         assert_eq!((s.blocks(), s.http_port, s.person), (2, 8080, Seat::White));
+        assert_eq!(s.live_view_port, Some(8765));
+        let off = StudyConfig::parse(Path::new("s.yaml"), &format!("{STUDY}live_view: false\n")).unwrap();
+        assert_eq!(off.live_view_port, None);
     }
 
     #[test]

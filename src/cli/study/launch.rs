@@ -1,4 +1,4 @@
-//! The nodes of one block attempt: recorder, world, agent and participant node as child
+//! The nodes of one block attempt: recorder, live view, world, agent and participant node as child
 //! processes with the block's parameters, their logs in the attempt's folder, watched until
 //! all have ended. When one fails, the others are stopped (SIGTERM: the world writes its
 //! complete trials, the recorder closes its bag) and the attempt is over.
@@ -33,7 +33,7 @@ pub fn bin_dir() -> anyhow::Result<PathBuf> {
 
 /// Starts every node with `--ros-args --params-file experiment` and `common` then its own
 /// parameters, logs in `logs/`, and waits until all have ended. `page_line` gets each line
-/// the participant node prints (where its page is).
+/// the participant and live view nodes print (where their page and server are).
 pub fn run_attempt(
     bins: &Path,
     (experiment, common): (&Path, &[String]),
@@ -52,12 +52,9 @@ pub fn run_attempt(
             }
         }
     }
-    let mut reader = None;
-    if let Some((_, child)) = children.iter_mut().find(|(b, _)| *b == "participant_node") {
-        reader = child.stdout.take();
-    }
+    let readers: Vec<_> = children.iter_mut().filter_map(|(_, c)| c.stdout.take()).collect();
     std::thread::scope(|scope| {
-        if let Some(out) = reader {
+        for out in readers {
             scope.spawn(move || {
                 for line in std::io::BufReader::new(out).lines().map_while(Result::ok) {
                     page_line(&line);
@@ -82,7 +79,8 @@ fn spawn(bins: &Path, experiment: &Path, common: &[String], spec: &NodeSpec, log
     }
     // The command line heads its log, so that a log says how its node was started.
     writeln!(log, "# {cmd:?}").with_context(|| format!("{}", log_path.display()))?;
-    let stdout = if spec.binary == "participant_node" { Stdio::piped() } else { Stdio::from(log.try_clone()?) };
+    let prints = matches!(spec.binary, "participant_node" | "live_view_node");
+    let stdout = if prints { Stdio::piped() } else { Stdio::from(log.try_clone()?) };
     cmd.stdin(Stdio::null()).stdout(stdout).stderr(Stdio::from(log));
     cmd.spawn().with_context(|| format!("starting {}", binary.display()))
 }

@@ -1,6 +1,6 @@
 //! `interactive_inference study`: runs a participant's session of a study (issue 10, decision
-//! 0020). Each block launches the recorder, the world, the agent and the participant node with
-//! the block's condition; a block that stops early (a crash, a kill) ends the session with
+//! 0020). Each block launches the recorder, the world, the agent, the participant node and the
+//! live view with the block's condition; a block that stops early (a crash, a kill) ends the session with
 //! status 2, and `--resume` replays what was recorded and goes on at the next trial.
 
 mod folder;
@@ -155,11 +155,13 @@ fn check_block(study: &StudyConfig, block: &Block, params: &[String]) -> anyhow:
 
 fn node_specs(study: &StudyConfig, attempt: &Path, practice: u32) -> Vec<NodeSpec> {
     let path = |p: &str| attempt.join(p).display().to_string();
-    let waits = [format!("discovery_timeout:={DISCOVERY_SECONDS}"), "observers:=1".to_string()];
+    // The recorder and the live view read every topic: the nodes wait for them to match.
+    let observers = 1 + usize::from(study.live_view_port.is_some());
+    let waits = [format!("discovery_timeout:={DISCOVERY_SECONDS}"), format!("observers:={observers}")];
     // Longer than a step's limit and the pause between trials: silence then means a crash.
     let world_timeout = format!("world_timeout:={}", study.step_timeout + study.pause_between_trials + 30.0);
     let agent_seat = study.person.other().name();
-    vec![
+    let mut nodes = vec![
         NodeSpec { binary: "recorder_node", params: vec![param("out", &path("bag")), waits[0].clone()] },
         NodeSpec { binary: "world_node", params: [vec![param("out", &path("world"))], waits.to_vec()].concat() },
         NodeSpec {
@@ -185,7 +187,11 @@ fn node_specs(study: &StudyConfig, attempt: &Path, practice: u32) -> Vec<NodeSpe
             ]
             .concat(),
         },
-    ]
+    ];
+    if let Some(port) = study.live_view_port {
+        nodes.push(NodeSpec { binary: "live_view_node", params: vec![format!("port:={port}"), waits[0].clone()] });
+    }
+    nodes
 }
 
 fn unix_ms() -> u64 {
