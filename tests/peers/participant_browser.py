@@ -6,7 +6,8 @@ as the leader walking a legible path, reading the page's state from the data att
   participant_browser.py URL --trials N [--path 19,18,17,14,9,10] [--reload-at TRIAL:STEP]
                          [--skip TRIAL:STEP] [--screenshots DIR] [--timeout S]
 
-Prints one JSON line: {"trials": [...results...], "reloaded": bool, "moves": n}.
+Prints one JSON line: {"trials": [...results...], "reloaded": bool, "moves": n,
+"latencies_ms": [key press to the next state drawn, per recorded move, as the page measured]}.
 """
 import argparse
 import json
@@ -146,9 +147,10 @@ def main():
             driver.find_element(By.TAG_NAME, "body").send_keys(key)
             moves += 1
             last = here
+        latencies = driver.execute_script("return window.keyToDrawnMs;")
     finally:
         driver.quit()
-    print(json.dumps({"trials": results, "reloaded": reloaded, "moves": moves}))
+    print(json.dumps({"trials": results, "reloaded": reloaded, "moves": moves, "latencies_ms": latencies}))
 
 
 if __name__ == "__main__":

@@ -107,6 +107,20 @@ function render() {
   document.getElementById("result").textContent = ["trial-over", "session-over"].includes(view.phase) ? resultText() : "";
   drawHands();
   tick();
+  noteDrawn(key);
+}
+
+// Latency, measured in the page (the benchmark reads it): from a recorded trial's key press
+// to the frame that draws the next state (with the partner's move), in ms.
+window.keyToDrawnMs = [];
+let pressed = null;
+function noteDrawn(key) {
+  // The next step shows a new key; a trial's end keeps the last step's key.
+  const next = view.phase === "your-move" ? key !== pressed?.key : ["trial-over", "session-over"].includes(view.phase);
+  if (!pressed || !next) return;
+  const at = pressed.at;
+  pressed = null;
+  requestAnimationFrame(() => window.keyToDrawnMs.push(performance.now() - at));
 }
 
 function tick() {
@@ -122,6 +136,7 @@ function send(message) {
 
 function move(name) {
   if (!view || view.phase !== "your-move") return;
+  if (!view.practice) pressed = { key: `${view.run}/${view.trial}/${view.step}/${view.practice}`, at: performance.now() };
   send({ type: "move", run: view.run, trial: view.trial, step: view.step, practice: view.practice, move: name,
          shown_ms: Math.round(performance.now() - shownAt) });
 }
