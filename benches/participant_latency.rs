@@ -57,8 +57,12 @@ fn main() {
         }
         assert!(out.status.success(), "browser script: {}", String::from_utf8_lossy(&out.stderr));
         let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("the script's JSON");
-        let mut ms: Vec<f64> =
-            report["latencies_ms"].as_array().expect("latencies").iter().filter_map(serde_json::Value::as_f64).collect();
+        let mut ms: Vec<f64> = report["latencies_ms"]
+            .as_array()
+            .expect("latencies")
+            .iter()
+            .filter_map(serde_json::Value::as_f64)
+            .collect();
         ms.sort_by(f64::total_cmp);
         let at = |q: f64| ms[((ms.len() as f64 * q).ceil() as usize).clamp(1, ms.len()) - 1];
         println!(
