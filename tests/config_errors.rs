@@ -143,3 +143,36 @@ fn changes_of_mind_may_not_list_a_trial_twice() {
     let e = err(&twice);
     assert!(e.contains("changes_of_mind.trials") && e.contains("trial 41 is listed twice"), "{e}");
 }
+
+/// `study` checks the study file, the participant id and every condition before it creates a
+/// folder or starts a node: each error names what is wrong, and nothing is written.
+#[test]
+fn a_bad_study_is_refused_before_anything_starts() {
+    let dir = std::env::temp_dir().join(format!("ii-study-errors-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(common::config("studies/example.yaml")).unwrap();
+    let experiment = common::config("sim2_leader_red.yaml").display().to_string();
+    let text = text.replace("../sim2_leader_red.yaml", &experiment);
+    let study = |name: &str, text: &str, id: &str| {
+        let file = dir.join(name);
+        std::fs::write(&file, text).unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_interactive_inference"))
+            .args(["study", "--config"])
+            .arg(&file)
+            .args(["--participant", id, "--out"])
+            .arg(dir.join("out"))
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{name}");
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let bad_goal = text.replace("joint_goal: blue", "joint_goal: green");
+    let e = study("goal.yaml", &bad_goal, "P1");
+    assert!(e.contains("condition `agent_leads_blue`") && e.contains("joint_goal") && e.contains("green"), "{e}");
+    let e = study("ok.yaml", &text, "P1/../x");
+    assert!(e.contains("--participant") && e.contains("P1/../x"), "{e}");
+    let e = study("person.yaml", &text.replace("person: white", "person: red"), "P1");
+    assert!(e.contains("person.yaml") && e.contains("`person` = red"), "{e}");
+    assert!(!dir.join("out").exists(), "nothing may be written for a refused study");
+}

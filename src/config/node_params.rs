@@ -98,19 +98,8 @@ impl NodeParams for ParticipantParams {
     ];
     fn take(tree: &mut ParamTree) -> Result<Self, ConfigError> {
         let seat = take_seat(tree)?;
-        let http_address = match tree.take("http_address") {
-            None => std::net::IpAddr::from([127, 0, 0, 1]),
-            Some((v, origin)) => text(&v)
-                .and_then(|a| a.parse().ok())
-                .ok_or_else(|| invalid(origin, "http_address", &v, "expected an IP address, e.g. 127.0.0.1"))?,
-        };
-        let http_port = match tree.take("http_port") {
-            None => 8080,
-            Some((v, origin)) => v
-                .as_u64()
-                .and_then(|p| u16::try_from(p).ok())
-                .ok_or_else(|| invalid(origin, "http_port", &v, "expected a port 0..65535 (0: any free port)"))?,
-        };
+        let http_address = take_address(tree, "http_address")?;
+        let http_port = take_port(tree, "http_port", 8080)?;
         let practice_trials = match tree.take("practice_trials") {
             None => 2,
             Some((v, origin)) => v
@@ -141,6 +130,27 @@ impl NodeParams for ParticipantParams {
             responses: take_path(tree, "responses")?,
             resume_from: take_path(tree, "resume_from")?,
         })
+    }
+}
+
+/// An IP address to listen on; loopback by default.
+fn take_address(tree: &mut ParamTree, key: &str) -> Result<std::net::IpAddr, ConfigError> {
+    match tree.take(key) {
+        None => Ok(std::net::IpAddr::from([127, 0, 0, 1])),
+        Some((v, origin)) => text(&v)
+            .and_then(|a| a.parse().ok())
+            .ok_or_else(|| invalid(origin, key, &v, "expected an IP address, e.g. 127.0.0.1")),
+    }
+}
+
+/// A port to listen on (0: any free port).
+fn take_port(tree: &mut ParamTree, key: &str, default: u16) -> Result<u16, ConfigError> {
+    match tree.take(key) {
+        None => Ok(default),
+        Some((v, origin)) => v
+            .as_u64()
+            .and_then(|p| u16::try_from(p).ok())
+            .ok_or_else(|| invalid(origin, key, &v, "expected a port 0..65535 (0: any free port)")),
     }
 }
 
@@ -196,22 +206,9 @@ pub struct LiveViewParams {
 impl NodeParams for LiveViewParams {
     const NAMES: &'static [&'static str] = &["address", "port", "discovery_timeout", "resume_from"];
     fn take(tree: &mut ParamTree) -> Result<Self, ConfigError> {
-        let address = match tree.take("address") {
-            None => std::net::IpAddr::from([127, 0, 0, 1]),
-            Some((v, origin)) => text(&v)
-                .and_then(|a| a.parse().ok())
-                .ok_or_else(|| invalid(origin, "address", &v, "expected an IP address, e.g. 127.0.0.1"))?,
-        };
-        let port = match tree.take("port") {
-            None => 8765,
-            Some((v, origin)) => v
-                .as_u64()
-                .and_then(|p| u16::try_from(p).ok())
-                .ok_or_else(|| invalid(origin, "port", &v, "expected a port 0..65535 (0: any free port)"))?,
-        };
         Ok(Self {
-            address,
-            port,
+            address: take_address(tree, "address")?,
+            port: take_port(tree, "port", 8765)?,
             discovery_timeout: take_seconds(tree, "discovery_timeout", 30.0, Positive::Strictly)?,
             resume_from: take_path(tree, "resume_from")?,
         })

@@ -231,6 +231,20 @@ mod tests {
     }
 
     #[test]
+    fn the_shipped_example_study_parses_with_every_condition() {
+        let s = StudyConfig::load(Path::new("config/studies/example.yaml")).unwrap();
+        assert_eq!(s.conditions.len(), 4);
+        for c in &s.conditions {
+            let mut tree = crate::config::ParamTree::load(&s.experiment).unwrap();
+            for (k, v) in &c.set {
+                tree.set(k, v, format!("-p {k}:={v}")).unwrap();
+            }
+            let exp = tree.experiment().unwrap_or_else(|e| panic!("{}: {e}", c.name)).experiment;
+            assert!(exp.seats().contains(&s.person));
+        }
+    }
+
+    #[test]
     fn bad_values_name_the_field() {
         let bad = STUDY.replace("person: white", "person: blue");
         let e = StudyConfig::parse(Path::new("s.yaml"), &bad).unwrap_err().to_string();

@@ -25,7 +25,7 @@ const DISCOVERY_SECONDS: u32 = 600;
 /// `study` arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The study file (see config/study_example.yaml).
+    /// The study file (see config/studies/example.yaml).
     #[arg(long)]
     config: PathBuf,
     /// The participant's id, ending in their number (P07): the number picks the condition order.

@@ -1,12 +1,12 @@
 # An example study (issue 10): a person in the white seat plays with the model agent in the grey
 # seat under four conditions. Run one participant's session with
-#   interactive_inference study --config config/study_example.yaml --participant P01 --out studies
+#   interactive_inference study --config config/studies/example.yaml --participant P01 --out studies
 # Keys: README "Run a study". Each condition sets parameters of the experiment file by dotted
 # name (as `-p name:=value` would); the condition order is a balanced Latin square row picked
 # by the number the participant id ends in (decision 0020).
 study: joint_goal_pilot
 description: "Who leads: the agent leads to red or to blue, the person leads, nobody knows the goal"
-experiment: sim2_leader_red.yaml   # the agents' model; relative to this file
+experiment: ../sim2_leader_red.yaml  # the agents' model; relative to this file
 person: white                      # the participant's seat; the agent takes the other one
 seed: 2026                         # block b of participant n has seed 2026 + 1000·n + b
 practice_trials: 2                 # before the first block, off the record
