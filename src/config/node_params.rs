@@ -79,6 +79,10 @@ pub struct ParticipantParams {
     pub responses: Option<PathBuf>,
     /// A stopped session's record: the seat goes on after its last ended trial (decision 0020).
     pub resume_from: Option<PathBuf>,
+    /// A heading for the instructions (a study's "Block 2 of 4"); none by default.
+    pub block_title: String,
+    /// Whether more blocks follow this session: the end says so instead of "Session over".
+    pub more_blocks: bool,
 }
 
 impl NodeParams for ParticipantParams {
@@ -95,6 +99,8 @@ impl NodeParams for ParticipantParams {
         "result_shown",
         "responses",
         "resume_from",
+        "block_title",
+        "more_blocks",
     ];
     fn take(tree: &mut ParamTree) -> Result<Self, ConfigError> {
         let seat = take_seat(tree)?;
@@ -129,6 +135,19 @@ impl NodeParams for ParticipantParams {
             result_shown: take_seconds(tree, "result_shown", 1.5, Positive::OrZero)?,
             responses: take_path(tree, "responses")?,
             resume_from: take_path(tree, "resume_from")?,
+            block_title: match tree.take("block_title") {
+                None => String::new(),
+                Some((v, origin)) => text(&v)
+                    .filter(|t| t.len() <= 200)
+                    .map(str::to_string)
+                    .ok_or_else(|| invalid(origin, "block_title", &v, "expected a text of at most 200 bytes"))?,
+            },
+            more_blocks: match tree.take("more_blocks") {
+                None => false,
+                Some((v, origin)) => {
+                    v.as_bool().ok_or_else(|| invalid(origin, "more_blocks", &v, "expected true or false"))?
+                }
+            },
         })
     }
 }

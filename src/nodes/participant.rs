@@ -315,6 +315,8 @@ fn layout(exp: &Experiment, params: &ParticipantParams) -> String {
         "step_timeout_ms": params.step_timeout.as_millis() as u64,
         "practice_trials": params.practice_trials,
         "hint": hint,
+        "block_title": params.block_title,
+        "more_blocks": params.more_blocks,
     })
     .to_string()
 }

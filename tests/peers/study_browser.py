@@ -26,6 +26,7 @@ def main():
     p.add_argument("--think", type=float, default=150)
     p.add_argument("--path", default="19,18,17,14,9,10")
     p.add_argument("--timeout", type=float, default=600)
+    p.add_argument("--screenshot-between", default="", help="PNG of the first end of a block that is not the last")
     a = p.parse_args()
     path = [int(x) for x in a.path.split(",")]
     driver = browser()
@@ -70,6 +71,10 @@ def main():
                          "result": driver.find_element(By.ID, "result").text}
                 if not results or results[-1] != entry:
                     results.append(entry)
+                status = driver.find_element(By.ID, "status").text
+                if phase == "session-over" and a.screenshot_between and "next one" in status:
+                    driver.save_screenshot(a.screenshot_between)
+                    a.screenshot_between = ""
             time.sleep(0.01)
     finally:
         driver.quit()

@@ -70,7 +70,7 @@ function status() {
     case "your-move": return `${practice}Your move`;
     case "waiting": return `${practice}Waiting for partner…`;
     case "trial-over": return `${practice}Trial over`;
-    case "session-over": return "Session over. Thank you!";
+    case "session-over": return layout.more_blocks ? "This block is over. The next one starts in a moment." : "Session over. Thank you!";
     default: return "Connecting…";
   }
 }
@@ -145,7 +145,7 @@ function connect() {
   socket = new WebSocket(`${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/ws`);
   socket.onmessage = (event) => {
     const message = JSON.parse(event.data);
-    if (message.type === "layout") { layout = message; drawMaze(); document.getElementById("role-hint").textContent = message.hint || ""; }
+    if (message.type === "layout") { layout = message; drawMaze(); document.getElementById("role-hint").textContent = message.hint || ""; document.getElementById("block-title").textContent = message.block_title || ""; }
     if (message.type === "view" && layout) { view = message; render(); }
   };
   // A lost connection (the node restarted, the network blinked) is retried; the node sends

@@ -70,6 +70,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         std::fs::create_dir_all(&attempt).with_context(|| format!("{}", attempt.display()))?;
         let practice = if block.index == 1 && previous.is_empty() { study.practice_trials } else { 0 };
         let mut nodes = node_specs(&study, &attempt, practice);
+        if let Some(person) = nodes.iter_mut().find(|n| n.binary == "participant_node") {
+            person.params.push(param("block_title", &format!("Block {} of {}", block.index, plan.blocks.len())));
+            person.params.push(format!("more_blocks:={}", block.index < plan.blocks.len()));
+        }
         if ended > 0 {
             let prelude = folder::prelude(&previous, person, AGENT_PARTNER)?;
             let path = attempt.join("prelude.json");
