@@ -112,6 +112,22 @@ impl<P: NodeParams> NodeConfig<P> {
                 log::debug!("{origin}: `{name}` is another node's parameter; not used here");
             }
         }
+        // As ROS 2 nodes ignore undeclared parameters: a `-p` name that is neither this node's
+        // nor the experiment's is ignored with one warning; in a parameter file it stays an error.
+        for _ in 0..=args.params.len() {
+            match tree.experiment() {
+                Err(ConfigError::Parse { origin: ParamSource::CommandLine(given), message })
+                    if message.contains("unknown field") =>
+                {
+                    let key = message.split('`').nth(1).unwrap_or_default().to_string();
+                    if !tree.remove(&key) {
+                        return Err(ConfigError::Parse { origin: ParamSource::CommandLine(given), message });
+                    }
+                    log::warn!("`{given}`: `{key}` is not a parameter of this node or the experiment; ignored");
+                }
+                other => return Ok(Self { params, experiment: other? }),
+            }
+        }
         Ok(Self { params, experiment: tree.experiment()? })
     }
 }

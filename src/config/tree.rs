@@ -116,6 +116,25 @@ impl ParamTree {
         Ok(())
     }
 
+    /// Removes dotted `name` (and, if that empties them, the groups above it); whether it was
+    /// there.
+    pub fn remove(&mut self, name: &str) -> bool {
+        fn remove_in(map: &mut Mapping, parts: &[&str]) -> bool {
+            let Some((first, rest)) = parts.split_first() else { return false };
+            let key = Value::String((*first).to_string());
+            if rest.is_empty() {
+                return map.remove(&key).is_some();
+            }
+            let Some(Value::Mapping(inner)) = map.get_mut(&key) else { return false };
+            let removed = remove_in(inner, rest);
+            if removed && inner.is_empty() {
+                map.remove(&key);
+            }
+            removed
+        }
+        remove_in(&mut self.params, &name.split('.').collect::<Vec<_>>())
+    }
+
     /// Removes the top-level parameter `name` (a node's own parameter) and returns its value
     /// and source.
     pub fn take(&mut self, name: &str) -> Option<(Value, ParamSource)> {
@@ -143,6 +162,8 @@ impl ParamTree {
             let unknown = inner.strip_prefix("unknown field `").and_then(|r| r.split('`').next()).map(str::to_string);
             let key = match (unknown, path.as_str()) {
                 (Some(field), ".") => field,
+                // Some paths already end in the unknown field itself.
+                (Some(field), p) if p == field || p.ends_with(&format!(".{field}")) => p.to_string(),
                 (Some(field), parent) => format!("{parent}.{field}"),
                 (None, _) => path,
             };

@@ -89,10 +89,9 @@ pub fn dds_topic<T: TypeName>(
     topic: &str,
     qos: &QosProfile,
 ) -> Result<rustdds::Topic, NodeError> {
-    let ns = node.namespace().to_string();
-    let full =
-        if topic.starts_with('/') { topic.to_string() } else { format!("{}/{}", ns.trim_end_matches('/'), topic) };
-    let target = args.remap(&full).to_string();
+    let fq = node.fully_qualified_name();
+    let base = fq.rsplit('/').next().unwrap_or_default();
+    let target = args.resolve(topic, node.namespace(), base);
     let name = Name::parse(&target).map_err(|e| NodeError::Setup(format!("topic {target}: {e:?}")))?;
     node.create_topic(&name, MessageTypeName::new(T::PACKAGE, T::NAME), qos)
         .map_err(|e| NodeError::Setup(format!("topic {target}: {e}")))
@@ -228,8 +227,11 @@ pub fn only_loopback() -> bool {
 /// The `main` of a node binary: logging (terminal and `/rosout`), ROS arguments, `run`, and
 /// exit status 2 with the error on failure.
 pub fn node_main(name: &str, run: fn(&RosArgs) -> Result<(), NodeError>) -> std::process::ExitCode {
-    rosout::init("info,rustdds=error,ros2_client=warn");
-    match crate::ros_args::parse(std::env::args().skip(1)).map_err(NodeError::Setup).and_then(|a| run(&a)) {
+    let args = crate::ros_args::parse(std::env::args().skip(1));
+    // Span records of ros2-client's instrumented calls are noise on the terminal.
+    let levels = args.as_ref().map(|a| a.log_levels.as_slice()).unwrap_or_default();
+    rosout::init("info,rustdds=error,ros2_client=warn,tracing::span=off", levels);
+    match args.map_err(NodeError::Setup).and_then(|a| run(&a)) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("{name}: {e}");

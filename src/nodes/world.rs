@@ -271,6 +271,7 @@ async fn play(
                     .await
                 {
                     Step::Answered => {
+                        log::debug!("{}: every action in after {:?}", state.key, sent.elapsed());
                         played.round_trips.push(sent.elapsed());
                         if let Some(rest) = params.step_period.checked_sub(sent.elapsed()) {
                             smol::Timer::after(rest).await;

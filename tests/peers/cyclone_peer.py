@@ -296,7 +296,12 @@ def observe(dp, args):
     }
     # A deep reader history so bursts are not overwritten before they are taken (the history
     # depth of a reader does not take part in matching).
-    readers = {name: DataReader(dp, Topic(dp, "rt/" + name, t, qos=qos(l)), qos=qos(l, depth=10000)) for name, (t, l) in specs.items()}
+    # --ns: the session's namespace; --rename NAME=OTHER: read NAME where a remap put it.
+    renamed = dict(r.split("=", 1) for r in args.rename)
+    ns = args.ns.rstrip("/")
+    def dds_name(name):
+        return "rt" + ns + "/" + renamed.get(name, name)
+    readers = {name: DataReader(dp, Topic(dp, dds_name(name), t, qos=qos(l)), qos=qos(l, depth=10000)) for name, (t, l) in specs.items()}
     counts = {name: 0 for name in specs}
     outcomes, layout, beliefs_ok = [], None, True
     layout_markers = 0
@@ -474,6 +479,8 @@ def main():
     ap.add_argument("--path", default="UULLD")
     ap.add_argument("--timeout", type=float, default=60.0)
     ap.add_argument("--from-trial", type=int, default=1)
+    ap.add_argument("--ns", default="", help="observe: the session's namespace, e.g. /lab")
+    ap.add_argument("--rename", action="append", default=[], help="observe: NAME=OTHER, a topic remapped by the nodes")
     args = ap.parse_args()
     dp = DomainParticipant(int(os.environ.get("PEER_DOMAIN", "0")))
     {"observe": observe, "seat": seat, "garbage": garbage, "forge": forge, "impostor": impostor,
