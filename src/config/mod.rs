@@ -178,12 +178,15 @@ mod tests {
         .unwrap();
         let cfg = NodeConfig::<AgentParams>::from_ros_args(&args).unwrap();
         assert_eq!((cfg.params.seat, cfg.experiment.experiment.trials), (crate::maze::Seat::Grey, 3));
-        // The world leaves the agent's `seat`; a name no node declares is an experiment key.
+        // The world leaves the agent's `seat`.
         let world = NodeConfig::<WorldParams>::from_ros_args(&args).unwrap();
         assert_eq!(world.experiment.experiment.trials, 3);
         let mut typo = args.clone();
         typo.params.push(("step_periodd".into(), "0.5".into()));
-        let e = NodeConfig::<WorldParams>::from_ros_args(&typo).unwrap_err().to_string();
-        assert!(e.contains("command line `-p step_periodd:=0.5`") && e.contains("step_periodd"), "{e}");
+        // As in ROS 2, an undeclared `-p` is ignored (with a warning); the file's keys stay strict.
+        let ignored = NodeConfig::<WorldParams>::from_ros_args(&typo).unwrap();
+        assert_eq!(ignored.experiment.experiment.trials, 3);
+        typo.params.push(("white.alphaa".into(), "1.0".into()));
+        assert!(NodeConfig::<WorldParams>::from_ros_args(&typo).is_ok());
     }
 }
