@@ -176,6 +176,45 @@ fn analyze_of_a_simulated_bag_equals_summarize_of_the_same_run() {
     }
     let bad = Command::new(bin).env("RUST_LOG", "warn").arg("analyze").arg(out.join("nothing")).output().unwrap();
     assert_eq!(bad.status.code(), Some(2));
+    // A bare .mcap (as rosbag2 reads one, without metadata.yaml) analyzes to the same trials;
+    // the experiment comes from its /world/parameters.
+    let bare = out.join("bare.mcap");
+    std::fs::copy(out.join("bag/bag_0.mcap"), &bare).unwrap();
+    let from_bare = out.join("analysis_bare");
+    let a = Command::new(bin)
+        .env("RUST_LOG", "warn")
+        .arg("analyze")
+        .arg(&bare)
+        .arg("--out")
+        .arg(&from_bare)
+        .output()
+        .unwrap();
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    assert_eq!(
+        std::fs::read_to_string(from_bare.join("trials.csv")).unwrap(),
+        std::fs::read_to_string(out.join("trials.csv")).unwrap()
+    );
+    // One without the world's parameters says why it cannot be analyzed.
+    let empty = out.join("empty.mcap");
+    let mut w = mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(&empty).unwrap())).unwrap();
+    let ch = w.add_channel(0, "/chatter", "cdr", &Default::default()).unwrap();
+    w.write_to_known_channel(
+        &mcap::records::MessageHeader { channel_id: ch, sequence: 0, log_time: 1, publish_time: 1 },
+        b"x",
+    )
+    .unwrap();
+    w.finish().unwrap();
+    drop(w);
+    let e = Command::new(bin)
+        .env("RUST_LOG", "warn")
+        .arg("analyze")
+        .arg(&empty)
+        .arg("--out")
+        .arg(out.join("e"))
+        .output()
+        .unwrap();
+    assert_eq!(e.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&e.stderr).contains("/world/parameters"), "{}", String::from_utf8_lossy(&e.stderr));
 }
 
 #[test]

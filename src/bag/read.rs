@@ -174,6 +174,9 @@ pub(super) fn relative_files(info: &serde_yaml::Value) -> Vec<String> {
 
 /// Reads the metadata and every message of a bag directory.
 pub fn read_messages(dir: &Path) -> Result<RecordedBag, BagError> {
+    if dir.is_file() {
+        return read_bare_mcap(dir);
+    }
     let (meta_path, meta) = load_metadata(dir)?;
     let info = &meta["rosbag2_bagfile_information"];
     let files = relative_files(info);
@@ -203,6 +206,21 @@ pub fn read_messages(dir: &Path) -> Result<RecordedBag, BagError> {
     };
     let experiment = config::validate_file(&meta_path, &raw).map_err(|e| io(&meta_path, &e))?;
     Ok(RecordedBag { experiment, messages, truncated })
+}
+
+/// A bare `.mcap` file, as rosbag2 also reads one: without `metadata.yaml`, the experiment
+/// comes from the world's latched `/world/parameters` message in it.
+fn read_bare_mcap(path: &Path) -> Result<RecordedBag, BagError> {
+    let read = read_file(path)?;
+    let raw = config_from_parameters(&read.messages).ok_or_else(|| {
+        io(path, &"a bare .mcap without a readable /world/parameters message: the experiment cannot be known")
+    })??;
+    let experiment = config::validate_file(path, &raw).map_err(|e| io(path, &e))?;
+    Ok(RecordedBag {
+        experiment,
+        messages: read.messages,
+        truncated: read.truncated_at.map(|at| (path.to_path_buf(), at)),
+    })
 }
 
 /// The config in the first `world/parameters` message, if any (an error if it is unreadable).
