@@ -104,7 +104,7 @@ fn metadata_has_every_field_rosbag2_requires() {
         }
         v
     };
-    assert_eq!(get(&["version"]).as_u64(), Some(8));
+    assert_eq!(get(&["version"]).as_u64(), Some(9));
     assert_eq!(get(&["storage_identifier"]).as_str(), Some("mcap"));
     let total = get(&["message_count"]).as_u64().unwrap();
     get(&["duration", "nanoseconds"]).as_u64().unwrap();
@@ -117,13 +117,27 @@ fn metadata_has_every_field_rosbag2_requires() {
     let mut sum = 0;
     for t in get(&["topics_with_message_count"]).as_sequence().unwrap() {
         let m = &t["topic_metadata"];
-        for k in ["name", "type", "serialization_format", "offered_qos_profiles", "type_description_hash"] {
+        for k in ["name", "type", "serialization_format", "type_description_hash"] {
             assert!(m.get(k).is_some_and(|v| v.is_string()), "topic_metadata.{k} missing or not a string");
         }
+        // Version 9 (Jazzy): the offered QoS as a list; latched topics transient-local.
+        let qos = m["offered_qos_profiles"].as_sequence().expect("offered_qos_profiles is a list");
+        let latched = ["/maze/layout", "/maze/markers", "/world/parameters"].contains(&m["name"].as_str().unwrap());
+        assert_eq!(qos[0]["durability"].as_str(), Some(if latched { "transient_local" } else { "volatile" }), "{m:?}");
+        assert_eq!((qos[0]["reliability"].as_str(), qos[0]["depth"].as_u64()), (Some("reliable"), Some(10)));
         assert_eq!(m["serialization_format"].as_str(), Some("cdr"));
         sum += t["message_count"].as_u64().unwrap();
     }
     assert_eq!(sum, total);
+    // Each MCAP channel carries the same QoS as rosbag2's `offered_qos_profiles` metadata.
+    let bytes = std::fs::read(bag.join("bag_0.mcap")).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary");
+    assert!(!summary.channels.is_empty());
+    for ch in summary.channels.values() {
+        let qos = ch.metadata.get("offered_qos_profiles").unwrap_or_else(|| panic!("{}: no QoS", ch.topic));
+        let latched = ["/maze/layout", "/maze/markers", "/world/parameters"].contains(&ch.topic.as_str());
+        assert!(qos.contains(if latched { "durability: transient_local" } else { "durability: volatile" }), "{qos}");
+    }
     for f in get(&["files"]).as_sequence().unwrap() {
         assert!(f["path"].is_string() && f["message_count"].as_u64() == Some(total));
         f["starting_time"]["nanoseconds_since_epoch"].as_u64().unwrap();

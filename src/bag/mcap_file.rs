@@ -69,6 +69,7 @@ struct ChannelEntry {
     schema_id: u16,
     topic: String,
     message_encoding: String,
+    metadata: Vec<(String, String)>,
 }
 
 /// A growing MCAP file; see the module doc.
@@ -129,9 +130,22 @@ impl McapFile {
     }
 
     /// Adds a channel (ids from 1, no metadata) and returns its id.
+    #[cfg(test)]
     pub fn add_channel(&mut self, schema_id: u16, topic: &str, message_encoding: &str) -> u16 {
+        self.add_channel_with(schema_id, topic, message_encoding, Vec::new())
+    }
+
+    /// Adds a channel with `metadata` (in the order given) and returns its id.
+    pub fn add_channel_with(
+        &mut self,
+        schema_id: u16,
+        topic: &str,
+        message_encoding: &str,
+        metadata: Vec<(String, String)>,
+    ) -> u16 {
         let id = self.channels.len() as u16 + 1;
-        let entry = ChannelEntry { id, schema_id, topic: topic.into(), message_encoding: message_encoding.into() };
+        let entry =
+            ChannelEntry { id, schema_id, topic: topic.into(), message_encoding: message_encoding.into(), metadata };
         let mut rec = Vec::new();
         channel_record(&entry, &mut rec);
         self.append(&rec);
@@ -251,8 +265,20 @@ fn channel_record(c: &ChannelEntry, out: &mut Vec<u8>) {
         .u16(c.schema_id)
         .prefixed(c.topic.as_bytes())
         .prefixed(c.message_encoding.as_bytes())
-        .prefixed(&[]) // metadata: an empty map
+        .prefixed(&string_map(&c.metadata))
         .emit(op::CHANNEL, out);
+}
+
+/// An MCAP `Map<string, string>` body: each key and value length-prefixed.
+fn string_map(entries: &[(String, String)]) -> Vec<u8> {
+    let mut out = Vec::new();
+    for (k, v) in entries {
+        for s in [k, v] {
+            out.extend_from_slice(&(s.len() as u32).to_le_bytes());
+            out.extend_from_slice(s.as_bytes());
+        }
+    }
+    out
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@
 pub mod integrity;
 mod mcap_file;
 pub(crate) mod offline;
+pub mod qos;
 pub(crate) mod read;
 pub(crate) mod repair;
 pub(crate) mod seat_script;
@@ -177,7 +178,10 @@ impl BagWriter {
                     id
                 }
             };
-            let id = self.writer.add_channel(schema_id, topic, "cdr");
+            // rosbag2's channel metadata: the offered QoS, so a player offers it again.
+            let qos = qos::offered_yaml(topic);
+            let metadata = if qos.is_empty() { Vec::new() } else { vec![("offered_qos_profiles".to_string(), qos)] };
+            let id = self.writer.add_channel_with(schema_id, topic, "cdr", metadata);
             self.channels.insert(topic.to_string(), Channel { id, type_name, count: 0 });
         }
         let Some(channel) = self.channels.get_mut(topic) else {
@@ -222,7 +226,7 @@ impl BagWriter {
         let count: u64 = self.channels.values().map(|c| c.count).sum();
         let meta = Metadata {
             rosbag2_bagfile_information: Info {
-                version: 8,
+                version: 9,
                 storage_identifier: "mcap".into(),
                 duration: Nanoseconds { nanoseconds: duration },
                 starting_time: SinceEpoch { nanoseconds_since_epoch: start },
@@ -235,7 +239,7 @@ impl BagWriter {
                             name: name.clone(),
                             r#type: c.type_name.clone(),
                             serialization_format: "cdr".into(),
-                            offered_qos_profiles: String::new(),
+                            offered_qos_profiles: qos::offered(name),
                             type_description_hash: String::new(),
                         },
                         message_count: c.count,
@@ -306,7 +310,7 @@ struct TopicMetadata {
     name: String,
     r#type: String,
     serialization_format: String,
-    offered_qos_profiles: String,
+    offered_qos_profiles: Vec<qos::QosProfile>,
     type_description_hash: String,
 }
 
