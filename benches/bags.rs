@@ -3,6 +3,9 @@
 //! bag back into trials.csv (`analyze`). One thread. Run with `cargo bench --bench bags`.
 
 use interactive_inference::bag::{read_bag, write_runs, BagWriter};
+
+/// A fixed start for the benchmark's bags (2026-01-01T00:00:00Z).
+const BENCH_START_NS: u64 = 1_767_225_600_000_000_000;
 use interactive_inference::batch::run_batch;
 use interactive_inference::config;
 use interactive_inference::maze::Seat;
@@ -35,7 +38,7 @@ fn main() {
         let _ = std::fs::remove_dir_all(&dir);
         let start = Instant::now();
         let mut bag = BagWriter::create(&dir, custom.clone()).expect("bag");
-        write_runs(&mut bag, &cfg, &runs, &ids).expect("write");
+        write_runs(&mut bag, &cfg, &runs, &ids, BENCH_START_NS).expect("write");
         bag.finish().expect("finish");
         writes.push(start.elapsed());
     }
@@ -54,7 +57,7 @@ fn main() {
     let one_trial = [(1, runs[0].1[..1].to_vec())];
     let mut checkpoints = Vec::new();
     for _ in 0..200 {
-        write_runs(&mut bag, &cfg, &one_trial, &ids).expect("write");
+        write_runs(&mut bag, &cfg, &one_trial, &ids, BENCH_START_NS).expect("write");
         let start = Instant::now();
         bag.checkpoint().expect("checkpoint");
         checkpoints.push(start.elapsed());

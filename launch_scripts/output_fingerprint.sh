@@ -26,7 +26,7 @@ for cfg in config/*.yaml; do
     dir="$out/$name/seed_$seed"
     seed_args=()
     [ "$seed" = default ] || seed_args=(--seed "$seed")
-    "$bin" simulate --config "$cfg" --out "$dir" --runs 6 --steps --bag "$dir/bag" "${seed_args[@]}" >/dev/null
+    "$bin" simulate --config "$cfg" --out "$dir" --runs 6 --steps --bag "$dir/bag" --bag-start 1 "${seed_args[@]}" >/dev/null
     # The manifest names the command line and the build's git revision: drop those two.
     python3 -c 'import json,sys; m=json.load(open(sys.argv[1])); m.pop("command"); m.pop("git_revision"); print(json.dumps(m, indent=1, sort_keys=True))' \
       "$dir/manifest.json" > "$dir/manifest.stable.json"

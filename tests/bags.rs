@@ -108,7 +108,10 @@ fn metadata_has_every_field_rosbag2_requires() {
     assert_eq!(get(&["storage_identifier"]).as_str(), Some("mcap"));
     let total = get(&["message_count"]).as_u64().unwrap();
     get(&["duration", "nanoseconds"]).as_u64().unwrap();
-    get(&["starting_time", "nanoseconds_since_epoch"]).as_u64().unwrap();
+    // A real start time (when simulate ran), never 1970.
+    let start = get(&["starting_time", "nanoseconds_since_epoch"]).as_u64().unwrap();
+    let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap().as_nanos() as u64;
+    assert!(start <= now && now - start < 3_600_000_000_000, "starting_time {start} is not when the bag was written");
     assert!(get(&["compression_format"]).is_string() && get(&["compression_mode"]).is_string());
     assert!(get(&["ros_distro"]).is_string());
     for f in get(&["relative_file_paths"]).as_sequence().unwrap() {
@@ -159,6 +162,28 @@ fn metadata_has_every_field_rosbag2_requires() {
         .output()
         .unwrap();
     assert_eq!(again.status.code(), Some(2));
+    // --bag-start fixes the clock (to compare bags byte for byte); a bad one is refused.
+    let fixed = out.join("fixed");
+    let run = |start: &str, dir: &std::path::Path| {
+        Command::new(env!("CARGO_BIN_EXE_interactive_inference"))
+            .env("RUST_LOG", "warn")
+            .args(["simulate", "--runs", "1", "--trials", "1", "--bag-start", start, "--config"])
+            .arg(root().join("config/sim2_leader_red.yaml"))
+            .arg("--out")
+            .arg(dir)
+            .arg("--bag")
+            .arg(dir.join("bag"))
+            .output()
+            .unwrap()
+    };
+    assert!(run("1767225600", &fixed).status.success());
+    let meta: serde_yaml::Value =
+        serde_yaml::from_str(&std::fs::read_to_string(fixed.join("bag/metadata.yaml")).unwrap()).unwrap();
+    let fixed_start = &meta["rosbag2_bagfile_information"]["starting_time"]["nanoseconds_since_epoch"];
+    assert_eq!(fixed_start.as_u64(), Some(1_767_225_600_000_000_000));
+    let bad = run("99999999999", &out.join("bad"));
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--bag-start"), "{}", String::from_utf8_lossy(&bad.stderr));
     let said = String::from_utf8_lossy(&again.stderr);
     assert!(said.contains("--bag") && said.contains("not empty") && said.contains("--force"), "{said}");
     assert!(bag.join("metadata.yaml").exists(), "the bag is untouched");

@@ -1,5 +1,6 @@
 //! `simulate --bag`: the messages a distributed run would carry, on the same topics, written
-//! straight into a bag on a simulated clock (10 ms per step), without DDS.
+//! straight into a bag on a simulated clock (10 ms per step), without DDS. The clock starts
+//! when `simulate` ran (or at `--bag-start`), so players and Foxglove show a real date.
 
 use super::{BagError, BagWriter};
 use crate::config::ExperimentConfig;
@@ -8,36 +9,36 @@ use crate::interface::std_types::{agent_pose, maze_markers};
 use crate::interface::topics::Topic;
 use crate::interface::{boundary, from_core, Time};
 
-/// A simulated clock: 1 s after the epoch at the start, 10 ms per step, 1 µs between messages.
+/// A simulated clock: from a start time, 10 ms per step, 1 µs between messages.
 #[derive(Debug, Clone, Copy)]
 pub struct SimClock {
     now: u64,
 }
 
-impl Default for SimClock {
-    fn default() -> Self {
-        Self { now: 1_000_000_000 }
-    }
-}
-
 impl SimClock {
+    /// A clock whose first message is at `start_ns` (Unix time, ns).
+    pub fn starting_at(start_ns: u64) -> Self {
+        Self { now: start_ns }
+    }
+
     fn tick(&mut self, ns: u64) -> (u64, Time) {
         self.now += ns;
         (self.now, Time::from_nanos(self.now))
     }
 }
 
-/// Writes the latched layout, markers and parameters, then every trial of every run in order,
-/// as the world and agent nodes publish them. `ids[seat]` maps the seat's plan indices to plan
+/// Writes the latched layout, markers and parameters at `start_ns`, then every trial of every
+/// run in order, as the world and agent nodes publish them. `ids[seat]` maps the seat's plan indices to plan
 /// numbers.
 pub fn write_runs(
     bag: &mut BagWriter,
     cfg: &ExperimentConfig,
     runs: &[(usize, Vec<TrialRecord>)],
     ids: &[Vec<u16>],
+    start_ns: u64,
 ) -> Result<(), BagError> {
     let exp = &cfg.experiment;
-    let mut clock = SimClock::default();
+    let mut clock = SimClock::starting_at(start_ns);
     let (t, stamp) = clock.tick(0);
     bag.write(&Topic::Layout.absolute(), t, &from_core::layout(exp, stamp))?;
     bag.write(&Topic::Markers.absolute(), t, &maze_markers(&exp.maze, stamp))?;

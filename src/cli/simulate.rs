@@ -42,6 +42,10 @@ pub struct Args {
     /// the messages the ROS 2 nodes would carry, on a simulated clock.
     #[arg(long)]
     bag: Option<PathBuf>,
+    /// When the bag's simulated clock starts, in Unix seconds (default: now). Give a fixed one
+    /// to compare bags byte for byte.
+    #[arg(long, requires = "bag", value_parser = parse_bag_start)]
+    bag_start: Option<f64>,
     /// Clear what an earlier run wrote into --out (and --bag) first; without it, a non-empty
     /// directory is refused.
     #[arg(long)]
@@ -68,7 +72,14 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if let Some(dir) = &a.bag {
         let custom = Provenance::of(&cfg).bag_custom_data(None).context("config to YAML")?;
         let mut bag = interactive_inference::bag::BagWriter::create(dir, custom)?;
-        interactive_inference::bag::write_runs(&mut bag, &cfg, &batch.records, &batch.plan_ids)?;
+        let start_ns = match a.bag_start {
+            Some(s) => (s * 1e9) as u64,
+            None => std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map(|d| d.as_millis() as u64 * 1_000_000)
+                .unwrap_or_default(),
+        };
+        interactive_inference::bag::write_runs(&mut bag, &cfg, &batch.records, &batch.plan_ids, start_ns)?;
         bag.finish()?;
         log::info!("bag written to {}", dir.display());
     }
@@ -94,6 +105,14 @@ const STEPS_BYTES: u64 = 30_000;
 const RECORD_BYTES: u64 = 50_000;
 
 /// Refuses a batch whose outputs would not fit in half the available memory.
+/// `--bag-start`: Unix seconds from 0 to year 2500 (a bag's times are u64 nanoseconds).
+fn parse_bag_start(text: &str) -> Result<f64, String> {
+    text.parse::<f64>()
+        .ok()
+        .filter(|s| s.is_finite() && (0.0..=16_725_225_600.0).contains(s))
+        .ok_or_else(|| format!("{text:?}: expected Unix seconds from 0 to 16725225600 (year 2500)"))
+}
+
 fn check_memory(trials: usize, steps: bool, bag: bool, available: u64) -> anyhow::Result<()> {
     let per_trial = ROW_BYTES + if steps { STEPS_BYTES } else { 0 } + if bag { RECORD_BYTES } else { 0 };
     let needed = per_trial.saturating_mul(trials as u64);
