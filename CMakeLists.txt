@@ -15,12 +15,15 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   DEPENDENCIES builtin_interfaces
 )
 
-# `ros2 run interactive_inference_msgs world_node|agent_node|recorder_node`: install the cargo-built nodes
+# `ros2 run interactive_inference_msgs world_node|agent_node|recorder_node|participant_node|live_view_node`:
+# install the cargo-built nodes
 # (build them first with `cargo build --release`; skipped when they are not there).
 install(PROGRAMS
   ${CMAKE_CURRENT_SOURCE_DIR}/target/release/world_node
   ${CMAKE_CURRENT_SOURCE_DIR}/target/release/agent_node
   ${CMAKE_CURRENT_SOURCE_DIR}/target/release/recorder_node
+  ${CMAKE_CURRENT_SOURCE_DIR}/target/release/participant_node
+  ${CMAKE_CURRENT_SOURCE_DIR}/target/release/live_view_node
   DESTINATION lib/${PROJECT_NAME}
   OPTIONAL)
 
