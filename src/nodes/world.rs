@@ -307,6 +307,12 @@ enum Step {
     Interrupted,
 }
 
+/// A deadline noticed this late means the process was not running when it passed.
+const PAUSED_LATENESS: Duration = Duration::from_millis(50);
+
+/// How long a world that was stopped past a step's deadline keeps collecting before it blames.
+const RESUMED_GRACE: Duration = Duration::from_millis(250);
+
 /// Feeds the machine every action received until each seat has answered, the step's time limit
 /// passes, or a signal arrives.
 async fn collect_actions<D: crate::dyad::DrawSource>(
@@ -322,7 +328,8 @@ async fn collect_actions<D: crate::dyad::DrawSource>(
         Timeout,
         Signal,
     }
-    let deadline = Instant::now() + step_timeout;
+    let mut deadline = Instant::now() + step_timeout;
+    let mut resumed_grace = false;
     while !machine.all_answered() {
         let next = smol::future::or(
             smol::future::or(async { Wake::Received(io.actions.async_take().await) }, async {
@@ -342,6 +349,15 @@ async fn collect_actions<D: crate::dyad::DrawSource>(
             Wake::Timeout => {
                 while let Ok(Some(r)) = io.actions.take() {
                     take_action(machine, session, Ok::<_, std::convert::Infallible>(r), rejected);
+                }
+                // Woken long after the deadline: this process was stopped. The actions that came
+                // meanwhile may still sit in the socket, not yet in the reader: give the DDS
+                // thread a moment before blaming anyone (once per step).
+                let late = Instant::now().saturating_duration_since(deadline);
+                if !machine.all_answered() && late > PAUSED_LATENESS && !resumed_grace {
+                    resumed_grace = true;
+                    deadline = Instant::now() + RESUMED_GRACE;
+                    continue;
                 }
                 return if machine.all_answered() { Step::Answered } else { Step::TimedOut };
             }
