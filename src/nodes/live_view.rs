@@ -95,8 +95,7 @@ fn forward(
 pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let cfg = NodeConfig::<LiveViewParams>::from_ros_args(args)?;
     let (params, exp) = (&cfg.params, &cfg.experiment.experiment);
-    let replayed =
-        params.resume_from.as_deref().map(super::prelude::load).transpose()?.map_or(0, |p| p.prelude.trials.len());
+    let replayed = super::prelude::replayed_trials(params.resume_from.as_deref())?;
     let expected = (exp.runs * exp.trials).saturating_sub(replayed);
     let ctx = foxglove::Context::new();
     let server = foxglove::WebSocketServer::new()

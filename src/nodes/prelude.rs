@@ -62,6 +62,12 @@ pub fn agents_experiment(exp: &crate::dyad::Experiment, partner: Partner) -> cra
     exp
 }
 
+/// How many trials a resumed node replays (`-p resume_from`), none without a prelude: the
+/// recorder and the live view wait only for the outcomes after them.
+pub fn replayed_trials(path: Option<&Path>) -> Result<usize, NodeError> {
+    Ok(path.map(load).transpose()?.map_or(0, |p| p.prelude.trials.len()))
+}
+
 /// Reads and checks `path`; an error names the file, the field and the value.
 pub fn load(path: &Path) -> Result<LoadedPrelude, NodeError> {
     let bad = |what: String| NodeError::Setup(format!("-p resume_from:={}: {what}", path.display()));

@@ -96,8 +96,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     let executor = smol::Executor::new();
     super::spin(&executor, &mut node, args)?;
     // A resumed session plays only the trials after its prelude (decision 0020).
-    let replayed =
-        params.resume_from.as_deref().map(super::prelude::load).transpose()?.map_or(0, |p| p.prelude.trials.len());
+    let replayed = super::prelude::replayed_trials(params.resume_from.as_deref())?;
     let expected = (exp.runs * exp.trials).saturating_sub(replayed);
     smol::block_on(executor.run(async {
         let stopped = std::cell::Cell::new(None);

@@ -79,7 +79,8 @@ impl Responses {
         let cell = |i: usize| state.cells.get(i).map_or(String::new(), |c| c.number().to_string());
         let partner_last = state.last_moves.get(partner).copied().flatten().map_or("", Move::name);
         let shown = self.shown.filter(|s| s.key == state.key);
-        let key_unix_ms = unix_ms(SystemTime::now()) - Instant::now().saturating_duration_since(received).as_millis();
+        let key_unix_ms =
+            unix_ms(SystemTime::now()).saturating_sub(Instant::now().saturating_duration_since(received).as_millis());
         let server_rt = shown
             .map_or(String::new(), |s| format!("{:.1}", received.saturating_duration_since(s.at).as_secs_f64() * 1e3));
         let line = format!(
