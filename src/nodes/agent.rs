@@ -52,6 +52,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         if !matched {
             return Err(NodeError::Timeout(format!("no world node matched within {:?}", params.discovery_timeout)));
         }
+        log::info!("{seat}: world matched, playing {} runs x {} trials of {}", exp.runs, exp.trials, exp.name);
         let session = Session::of(&exp);
         let mut rejected = 0usize;
         // A world killed outright is still matched until its lease expires: silence is what
