@@ -70,6 +70,9 @@ enum Command {
     /// Run a participant's session of a study (conditions in a counterbalanced order, blocks,
     /// practice): the nodes per block, one folder per session; `--resume` after a crash.
     Study(study::Args),
+    /// Print the OMG IDL of every message type the nodes publish or read, as DDS sees them
+    /// (`pkg::msg::dds_::Name_`), for plain DDS programs (`idlc`, `fastddsgen`).
+    Idl,
     /// Record the interaction topics of a live run into a bag (the recorder node):
     /// `record --ros-args --params-file FILE -p out:=DIR`.
     Record {
@@ -106,6 +109,10 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     )?;
                 }
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Idl => {
+            out!("{}", interactive_inference::interface::idl::interface_idl()?)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Record { args } => {

@@ -8,12 +8,14 @@
 pub mod boundary;
 pub(crate) mod cdr;
 pub mod from_core;
+pub mod idl;
 pub(crate) mod msg_def;
 pub(crate) mod msgs;
 pub(crate) mod schema;
 pub(crate) mod std_types;
 pub mod teleop;
 pub mod topics;
+pub mod type_description;
 
 pub use cdr::{decode, encode, CDR_LE_HEADER};
 pub use msg_def::{parse as parse_msg_definition, MsgDefinition, MsgField};

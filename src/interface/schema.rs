@@ -69,6 +69,20 @@ impl MessageSchema for super::std_types::MarkerArray {
     }
 }
 
+impl MessageSchema for super::std_types::Twist {
+    fn schema() -> String {
+        use std_schemas::*;
+        with_dependencies("Vector3 linear\nVector3 angular\n", &[VECTOR3])
+    }
+}
+
+impl MessageSchema for super::std_types::Joy {
+    fn schema() -> String {
+        use std_schemas::*;
+        with_dependencies("std_msgs/Header header\nfloat32[] axes\nint32[] buttons\n", &[HEADER, TIME])
+    }
+}
+
 impl MessageSchema for super::std_types::StdString {
     fn schema() -> String {
         "string data\n".to_string()

@@ -44,8 +44,8 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
     smol::block_on(executor.run(async {
         let readers = 1 + params.observers;
         let matched = wait_until(params.discovery_timeout, || {
-            actions.get_subscription_count(&node) >= readers
-                && diagnostics.get_subscription_count(&node) >= readers
+            super::matched_both_ways(&actions, &node, readers)
+                && super::matched_both_ways(&diagnostics, &node, readers)
                 && states.get_publisher_count(&node) >= 1
         })
         .await;

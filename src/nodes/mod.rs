@@ -129,6 +129,19 @@ pub fn publisher<T: TypeName + serde::Serialize>(
         .map_err(|e| NodeError::Io(format!("publisher on {}: {e}", topic.topic().name())))
 }
 
+/// `publisher` has at least `readers` readers matched on both sides: our side has discovered
+/// them and each has acknowledged the writer (an RTPS ACKNACK, which a reader sends only to a
+/// writer it has matched; counted by the vendored RustDDS, PATCHED.md). Until the reader's side
+/// has matched, it drops what the writer sends, so the first samples wait for this
+/// (decision 0022).
+pub fn matched_both_ways<T: serde::Serialize>(
+    publisher: &ros2_client::Publisher<T>,
+    node: &Node,
+    readers: usize,
+) -> bool {
+    publisher.get_subscription_count(node) >= readers && rustdds::acknowledging_readers(publisher.guid()) >= readers
+}
+
 /// A subscription to `topic` (remapped, relative to the namespace). Our readers of volatile
 /// topics keep a deep history ([`reader_qos`]).
 pub fn subscription<T: TypeName + serde::de::DeserializeOwned + 'static>(

@@ -52,7 +52,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         server.show(view(&person.view(), true, &exp));
         let readers = 1 + params.observers;
         let matched = wait_until(params.discovery_timeout, || {
-            actions.get_subscription_count(&node) >= readers && states.get_publisher_count(&node) >= 1
+            super::matched_both_ways(&actions, &node, readers) && states.get_publisher_count(&node) >= 1
         })
         .await;
         if !matched {

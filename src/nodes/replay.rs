@@ -154,7 +154,8 @@ impl<T: Serialize + DeserializeOwned + std::fmt::Debug> Republish for Typed<T> {
         self.0.publish(msg).map_err(|e| format!("{e:?}"))
     }
     fn readers(&self, node: &Node) -> usize {
-        self.0.get_subscription_count(node)
+        // Matched on both sides (see super::matched_both_ways).
+        self.0.get_subscription_count(node).min(rustdds::acknowledging_readers(self.0.guid()))
     }
 }
 
@@ -326,7 +327,7 @@ fn play_seat(
     super::spin(&executor, &mut node, args)?;
     smol::block_on(executor.run(async {
         let matched = wait_until(opts.discovery_timeout, || {
-            actions.get_subscription_count(&node) >= 1 && states.get_publisher_count(&node) >= 1
+            super::matched_both_ways(&actions, &node, 1) && states.get_publisher_count(&node) >= 1
         })
         .await;
         if !matched {

@@ -5,7 +5,7 @@
 //! columns from the agents' diagnostics), `outcomes.csv` and `timing.txt` to `out` when given;
 //! on SIGINT or SIGTERM it stops, writes the trials completed so far and exits 0.
 
-use super::{log_rejection, make_node, now_stamp, publisher, subscription, wait_until};
+use super::{log_rejection, make_node, matched_both_ways, now_stamp, publisher, subscription, wait_until};
 use crate::analysis::{outcome_line, Diagnostics, PlayedTrial, OUTCOMES_HEADER};
 use crate::config::{ExperimentConfig, NodeConfig, WorldParams};
 use crate::dyad::{Experiment, SeededDraws, Stream};
@@ -78,10 +78,13 @@ impl WorldIo {
     /// Every reader and writer the session needs has matched.
     fn matched(&self, node: &Node, seats: usize, observers: usize) -> bool {
         let readers = seats + observers;
-        self.state.get_subscription_count(node) >= readers
-            && self.outcome.get_subscription_count(node) >= readers
+        matched_both_ways(&self.state, node, readers)
+            && matched_both_ways(&self.outcome, node, readers)
             && self.actions.get_publisher_count(node) >= seats
-            && self.poses.iter().all(|(_, p)| p.get_subscription_count(node) >= observers)
+            && self.poses.iter().all(|(_, p)| matched_both_ways(p, node, observers))
+            && matched_both_ways(&self.layout, node, observers)
+            && matched_both_ways(&self.markers, node, observers)
+            && matched_both_ways(&self.parameters, node, observers)
     }
 
     /// Takes every pending diagnostics message; returns how many were rejected (malformed, or
