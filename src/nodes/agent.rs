@@ -50,7 +50,15 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         })
         .await;
         if !matched {
-            return Err(NodeError::Timeout(format!("no world node matched within {:?}", params.discovery_timeout)));
+            return Err(NodeError::Timeout(format!(
+                "{seat}: no world node matched within {:?}: {} action readers ({} acknowledged), {} diagnostics readers ({} acknowledged), {readers} expected; {} state writers",
+                params.discovery_timeout,
+                actions.get_subscription_count(&node),
+                rustdds::acknowledging_readers(actions.guid()),
+                diagnostics.get_subscription_count(&node),
+                rustdds::acknowledging_readers(diagnostics.guid()),
+                states.get_publisher_count(&node),
+            )));
         }
         log::info!("{seat}: world matched, playing {} runs x {} trials of {}", exp.runs, exp.trials, exp.name);
         let session = Session::of(&exp);

@@ -230,10 +230,12 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         }
         if !matched {
             return Err(NodeError::Timeout(format!(
-                "after {:?}: {} state readers, {} outcome readers ({} expected), {} action writers ({seats} expected)",
+                "after {:?}: {} state readers ({} acknowledged), {} outcome readers ({} acknowledged), {} expected; {} action writers ({seats} expected)",
                 params.discovery_timeout,
                 io.state.get_subscription_count(&node),
+                rustdds::acknowledging_readers(io.state.guid()),
                 io.outcome.get_subscription_count(&node),
+                rustdds::acknowledging_readers(io.outcome.guid()),
                 seats + observers,
                 io.actions.get_publisher_count(&node)
             )));

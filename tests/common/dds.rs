@@ -65,6 +65,37 @@ pub fn peer(domain: u16, args: &[&str]) -> Child {
         .expect("python peer starts")
 }
 
+/// A ROS 2 stand-in peer: the Python Cyclone binding, or a native one of
+/// `launch_scripts/build_peers.sh` (Cyclone DDS 0.10 C, Fast DDS 2.9 C++).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PeerKind {
+    /// `tests/peers/cyclone_peer.py` (pip `cyclonedds`, what rclpy on rmw_cyclonedds uses).
+    PythonCyclone,
+    /// `target/peers/cyclone_peer` (Debian's Cyclone DDS 0.10, rmw_cyclonedds' series).
+    CycloneC,
+    /// `target/peers/fastdds_peer` (Debian's Fast DDS 2.9, rmw_fastrtps' library).
+    FastDds,
+}
+
+/// A peer of `kind` with `args` on `domain`, stdout piped.
+pub fn peer_of(kind: PeerKind, domain: u16, args: &[&str]) -> Child {
+    let binary = match kind {
+        PeerKind::PythonCyclone => return peer(domain, args),
+        PeerKind::CycloneC => "cyclone_peer",
+        PeerKind::FastDds => "fastdds_peer",
+    };
+    assert_isolated();
+    let dir = std::env::var_os("II_PEERS_DIR").map(PathBuf::from).unwrap_or_else(|| root().join("target/peers"));
+    let path = dir.join(binary);
+    assert!(path.exists(), "{} is missing: run launch_scripts/build_peers.sh", path.display());
+    Command::new(path)
+        .env("PEER_DOMAIN", domain.to_string())
+        .args(args)
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("native peer starts")
+}
+
 /// Waits for `child` at most `limit`.
 pub fn wait_for(child: &mut Child, limit: Duration) -> ExitStatus {
     let deadline = Instant::now() + limit;
