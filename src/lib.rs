@@ -18,7 +18,7 @@
 //! | the lock-step protocol: world and seat machines, the offline driver | [`protocol`], [`batch`] | none (threads only) |
 //! | study sessions: the study file, the condition order (Latin square), blocks and seeds | [`study`] | none |
 //! | analyses: metrics, summaries, first-step analyses, rows from messages | [`analysis`] | none |
-//! | ROS 2 interface: messages, CDR, the wire boundary, the topic registry (no DDS) | [`interface`], [`ros_args`] | none |
+//! | ROS 2 interface: messages, CDR, the wire boundary, the topic registry, IDL for DDS peers (no DDS) | [`interface`], [`ros_args`] | none |
 //! | edges: configs and parameters, outputs, golden traces, figures, bags, the CLI binary | [`config`], [`output`], [`trace`], [`plot`], [`bag`] | files |
 //! | ROS 2 nodes over DDS (ros2-client, smol): world, agent, recorder, replay, a person's seat | [`nodes`], `src/bin/` | DDS, HTTP |
 //!
