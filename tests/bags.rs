@@ -5,6 +5,8 @@
 mod common;
 
 use common::dds::{python, root};
+use interactive_inference::interface::type_hash::rihs01_of;
+use interactive_inference::maze::Seat;
 use std::process::Command;
 
 fn simulate_with_bag(out: &std::path::Path) {
@@ -129,6 +131,11 @@ fn metadata_has_every_field_rosbag2_requires() {
         assert_eq!(qos[0]["durability"].as_str(), Some(if latched { "transient_local" } else { "volatile" }), "{m:?}");
         assert_eq!((qos[0]["reliability"].as_str(), qos[0]["depth"].as_u64()), (Some("reliable"), Some(10)));
         assert_eq!(m["serialization_format"].as_str(), Some("cdr"));
+        // The type's RIHS01 hash (checked against rosbags' in tests/interface.rs).
+        let topic = interactive_inference::interface::Topic::from_recorded(m["name"].as_str().unwrap(), &Seat::BOTH)
+            .expect("a registry topic");
+        let hash = rihs01_of(&topic.ros_type(), &topic.schema()).unwrap();
+        assert_eq!(m["type_description_hash"].as_str(), Some(hash.as_str()), "{m:?}");
         sum += t["message_count"].as_u64().unwrap();
     }
     assert_eq!(sum, total);
@@ -140,6 +147,9 @@ fn metadata_has_every_field_rosbag2_requires() {
         let qos = ch.metadata.get("offered_qos_profiles").unwrap_or_else(|| panic!("{}: no QoS", ch.topic));
         let latched = ["/maze/layout", "/maze/markers", "/world/parameters"].contains(&ch.topic.as_str());
         assert!(qos.contains(if latched { "durability: transient_local" } else { "durability: volatile" }), "{qos}");
+        let hash = ch.metadata.get("topic_type_hash").unwrap_or_else(|| panic!("{}: no type hash", ch.topic));
+        let schema = ch.schema.as_ref().expect("a schema");
+        assert_eq!(hash, &rihs01_of(&schema.name, &String::from_utf8_lossy(&schema.data)).unwrap(), "{}", ch.topic);
     }
     for f in get(&["files"]).as_sequence().unwrap() {
         assert!(f["path"].is_string() && f["message_count"].as_u64() == Some(total));

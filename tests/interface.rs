@@ -243,3 +243,34 @@ fn malformed_and_out_of_range_messages_are_rejected_at_the_wire_boundary() {
     unnormalised.context_belief = [0.5, 0.5, 0.5, 0.5];
     assert!(SeatDiagnostics::try_from((&unnormalised, &session)).is_err());
 }
+
+/// Every type the nodes publish or read hashes (RIHS01) as rosbags hashes it: Jazzy's standard
+/// types and the project's own from `msg/` (the standard ones also equal what ROS 2 publishes,
+/// checked in `interface::type_hash`'s unit tests).
+#[test]
+fn type_hashes_equal_those_rosbags_computes() {
+    use interactive_inference::interface::type_hash::rihs01_of;
+    use interactive_inference::interface::{Joy, MessageSchema, Topic, Twist, TypeName};
+    let mut types: Vec<(String, String)> =
+        Topic::all(&Seat::BOTH).into_iter().map(|t| (t.ros_type(), t.schema())).collect();
+    types.push((Twist::ros_type(), Twist::schema()));
+    types.push((Joy::ros_type(), Joy::schema()));
+    types.sort();
+    types.dedup();
+    let ours: Vec<String> =
+        types.iter().map(|(ty, schema)| format!("{ty} {}", rihs01_of(ty, schema).unwrap())).collect();
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let python = std::env::var_os("II_PYTHON").map(PathBuf::from).unwrap_or_else(|| root.join(".venv/bin/python"));
+    assert!(python.exists(), "{} is missing: run launch_scripts/setup.sh", python.display());
+    let out = std::process::Command::new(&python)
+        .arg(root.join("tests/peers/rosbags_cdr.py"))
+        .arg(root.join("msg"))
+        .arg("--hashes")
+        .args(types.iter().map(|(ty, _)| ty))
+        .output()
+        .expect("python starts");
+    assert!(out.status.success(), "rosbags failed: {}", String::from_utf8_lossy(&out.stderr));
+    let theirs: Vec<String> = String::from_utf8(out.stdout).unwrap().lines().map(str::to_string).collect();
+    assert_eq!(ours.len(), 10, "{ours:#?}");
+    assert_eq!(ours, theirs);
+}

@@ -67,6 +67,8 @@ const AUTO_CHECKPOINT_BYTES: usize = 4 << 20;
 struct Channel {
     id: u16,
     type_name: String,
+    /// RIHS01 of the type, empty when its schema does not parse.
+    type_hash: String,
     count: u64,
 }
 
@@ -178,11 +180,17 @@ impl BagWriter {
                     id
                 }
             };
-            // rosbag2's channel metadata: the offered QoS, so a player offers it again.
+            // rosbag2's channel metadata: the offered QoS, so a player offers it again, and the
+            // type hash (empty, as rosbag2 leaves it, for a schema that does not parse).
             let qos = qos::offered_yaml(topic);
-            let metadata = if qos.is_empty() { Vec::new() } else { vec![("offered_qos_profiles".to_string(), qos)] };
+            let type_hash = crate::interface::type_hash::rihs01_of(&type_name, &schema).unwrap_or_default();
+            let mut metadata = Vec::new();
+            if !qos.is_empty() {
+                metadata.push(("offered_qos_profiles".to_string(), qos));
+            }
+            metadata.push(("topic_type_hash".to_string(), type_hash.clone()));
             let id = self.writer.add_channel_with(schema_id, topic, "cdr", metadata);
-            self.channels.insert(topic.to_string(), Channel { id, type_name, count: 0 });
+            self.channels.insert(topic.to_string(), Channel { id, type_name, type_hash, count: 0 });
         }
         let Some(channel) = self.channels.get_mut(topic) else {
             return Err(BagError::Encode(format!("channel {topic} missing")));
@@ -240,7 +248,7 @@ impl BagWriter {
                             r#type: c.type_name.clone(),
                             serialization_format: "cdr".into(),
                             offered_qos_profiles: qos::offered(name),
-                            type_description_hash: String::new(),
+                            type_description_hash: c.type_hash.clone(),
                         },
                         message_count: c.count,
                     })

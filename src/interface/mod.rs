@@ -16,6 +16,7 @@ pub(crate) mod std_types;
 pub mod teleop;
 pub mod topics;
 pub mod type_description;
+pub mod type_hash;
 
 pub use cdr::{decode, encode, CDR_LE_HEADER};
 pub use msg_def::{parse as parse_msg_definition, MsgDefinition, MsgField};

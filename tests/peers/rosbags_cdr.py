@@ -3,6 +3,9 @@
 Reads a JSON list of {"type": "interactive_inference_msgs/msg/X", "value": {...}} on stdin,
 prints one hex string of CDR bytes (with the 4-byte header) per message. Used by
 tests/interface.rs to check that the Rust types produce the same bytes.
+
+With `--hashes TYPE...` after the msg directory: prints `TYPE RIHS01_...` per type, the hash
+rosbags computes (Jazzy's standard types and the project's own).
 """
 import json
 import sys
@@ -48,6 +51,10 @@ def build(ts, name, value):
 
 def main():
     ts = typestore(sys.argv[1])
+    if len(sys.argv) > 2 and sys.argv[2] == "--hashes":
+        for name in sys.argv[3:]:
+            print(name, ts.hash_rihs01(name))
+        return
     for item in json.load(sys.stdin):
         msg = build(ts, item["type"], item["value"])
         print(bytes(ts.serialize_cdr(msg, item["type"])).hex())
