@@ -125,34 +125,8 @@ fn a_fast_dds_observer_decodes_every_topic_with_the_values_of_trials_csv() {
 
 /// The peer walks the perimeter route to red in the white seat; the grey agent must follow.
 fn peer_takes_the_white_seat(kind: PeerKind, domain: u16) {
-    assert_isolated();
-    let out = std::env::temp_dir().join(format!("ii-native-seat-{domain}-{}", std::process::id()));
     let _one = one_session();
-    let mut all =
-        Killer(vec![peer_of(kind, domain, &["seat", "--seat", "white", "--path", "UULLD", "--trials", "10"])]);
-    std::thread::sleep(OBSERVER_LEAD);
-    all.0.push(rust_node(env!("CARGO_BIN_EXE_agent_node"), domain, &[p("runs:=1"), p("trials:=10"), p("seat:=grey")]));
-    all.0.push(rust_node(
-        env!("CARGO_BIN_EXE_world_node"),
-        domain,
-        &[p("runs:=1"), p("trials:=10"), format!("out:={}", out.display())],
-    ));
-    let summary = finish(&mut all.0[0], Duration::from_secs(90));
-    for c in all.0.iter_mut().skip(1) {
-        finish(c, Duration::from_secs(30));
-    }
-    let v: Value = serde_json::from_str(summary.trim()).expect("peer JSON");
-    let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
-    let recorded: Vec<&str> = csv.lines().skip(1).map(|l| l.split(',').nth(2).unwrap_or("")).collect();
-    let seen: Vec<&str> =
-        v["outcomes"].as_array().unwrap().iter().map(|o| o["outcome"].as_str().unwrap_or("")).collect();
-    assert_eq!(seen, recorded, "the peer saw the world's outcomes: {v}");
-    let red = seen.iter().filter(|&&o| o == "red").count();
-    assert!(red >= 8, "only {red} of 10 trials ended on red: {v}");
-    assert!(
-        csv.lines().skip(1).all(|l| l.contains(",19-18-17-14-9-10,")),
-        "the world applied the peer's moves:\n{csv}"
-    );
+    common::dds::peer_takes_the_white_seat(kind, domain, OBSERVER_LEAD);
 }
 
 #[test]

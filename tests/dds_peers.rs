@@ -81,33 +81,7 @@ fn an_observer_decodes_every_topic() {
 #[test]
 fn a_stand_in_peer_takes_the_white_seat_and_the_grey_agent_follows_it_to_red() {
     start_isolated_check();
-    let domain = 72;
-    let out = std::env::temp_dir().join(format!("ii-peers-seat-{}", std::process::id()));
-    let mut all = Killer(vec![peer(
-        domain,
-        &["seat", "--seat", "white", "--path", "UULLD", "--trials", "10", "--timeout", "60"],
-    )]);
-    all.0.push(rust_node(env!("CARGO_BIN_EXE_agent_node"), domain, &[p("runs:=1"), p("trials:=10"), p("seat:=grey")]));
-    all.0.push(rust_node(
-        env!("CARGO_BIN_EXE_world_node"),
-        domain,
-        &[p("runs:=1"), p("trials:=10"), format!("out:={}", out.display())],
-    ));
-    let summary = finish(&mut all.0[0], Duration::from_secs(90));
-    for c in all.0.iter_mut().skip(1) {
-        finish(c, Duration::from_secs(30));
-    }
-    let v: serde_json::Value = serde_json::from_str(summary.trim()).expect("peer JSON");
-    let outcomes = v["outcomes"].as_array().unwrap();
-    assert_eq!(outcomes.len(), 10);
-    let red = outcomes.iter().filter(|o| o["outcome"] == "red").count();
-    // The white path is the perimeter route to red; the follower must infer red and join it.
-    assert!(red >= 8, "only {red} of 10 trials ended on red: {v}");
-    let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
-    assert!(
-        csv.lines().skip(1).all(|l| l.contains(",19-18-17-14-9-10,")),
-        "the world applied the peer's moves:\n{csv}"
-    );
+    common::dds::peer_takes_the_white_seat(common::dds::PeerKind::PythonCyclone, 72, Duration::ZERO);
 }
 
 #[test]

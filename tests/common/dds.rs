@@ -96,6 +96,43 @@ pub fn peer_of(kind: PeerKind, domain: u16, args: &[&str]) -> Child {
         .expect("native peer starts")
 }
 
+/// A peer of `kind` in the white seat walks the perimeter route to red (UULLD) for 10 trials,
+/// with the grey agent and the world started `lead` after it: the peer sees the world's
+/// outcomes, the world applied its moves, and the grey agent follows it to red in at least 8.
+pub fn peer_takes_the_white_seat(kind: PeerKind, domain: u16, lead: Duration) {
+    assert_isolated();
+    let out = std::env::temp_dir().join(format!("ii-native-seat-{domain}-{}", std::process::id()));
+    let mut all =
+        Killer(vec![peer_of(kind, domain, &["seat", "--seat", "white", "--path", "UULLD", "--trials", "10"])]);
+    std::thread::sleep(lead);
+    all.0.push(seat_node(env!("CARGO_BIN_EXE_agent_node"), domain, &[p("runs:=1"), p("trials:=10"), p("seat:=grey")]));
+    all.0.push(seat_node(
+        env!("CARGO_BIN_EXE_world_node"),
+        domain,
+        &[p("runs:=1"), p("trials:=10"), format!("out:={}", out.display())],
+    ));
+    let summary = finish(&mut all.0[0], Duration::from_secs(90));
+    for c in all.0.iter_mut().skip(1) {
+        finish(c, Duration::from_secs(30));
+    }
+    let v: serde_json::Value = serde_json::from_str(summary.trim()).expect("peer JSON");
+    let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    let recorded: Vec<&str> = csv.lines().skip(1).map(|l| l.split(',').nth(2).unwrap_or("")).collect();
+    let seen: Vec<&str> =
+        v["outcomes"].as_array().unwrap().iter().map(|o| o["outcome"].as_str().unwrap_or("")).collect();
+    assert_eq!(seen, recorded, "the peer saw the world's outcomes: {v}");
+    let red = seen.iter().filter(|&&o| o == "red").count();
+    assert!(red >= 8, "only {red} of 10 trials ended on red: {v}");
+    assert!(
+        csv.lines().skip(1).all(|l| l.contains(",19-18-17-14-9-10,")),
+        "the world applied the peer's moves:\n{csv}"
+    );
+}
+
+fn seat_node(bin: &str, domain: u16, params: &[String]) -> Child {
+    node(bin, domain, &root().join("config/sim2_leader_red.yaml"), params, "warn,rustdds=error,ros2_client=off", false)
+}
+
 /// Waits for `child` at most `limit`.
 pub fn wait_for(child: &mut Child, limit: Duration) -> ExitStatus {
     let deadline = Instant::now() + limit;
