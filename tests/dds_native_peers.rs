@@ -167,11 +167,11 @@ fn a_cyclone_c_observer_loses_nothing_in_30_sessions() {
     announced_observer_loses_nothing(PeerKind::CycloneC, 166);
 }
 
-/// Not in the default run: in 1 of 62 sessions measured (2026-12-16), with a Fast DDS
+/// Not in the default run: in 1 of 50 sessions measured one at a time (2026-12-16), with a Fast DDS
 /// participant in the domain, two of the Rust nodes never matched one endpoint pair (RustDDS
 /// discovery; decision 0022), so the session timed out. Run with `--ignored`.
 #[test]
-#[ignore = "about 1 in 60 sessions with a Fast DDS participant, RustDDS leaves one endpoint pair of the nodes unmatched (decision 0022)"]
+#[ignore = "in 1 of 50 sessions with a Fast DDS participant, RustDDS left one endpoint pair of the nodes unmatched (decision 0022)"]
 fn a_fast_dds_observer_loses_nothing_in_30_sessions() {
     announced_observer_loses_nothing(PeerKind::FastDds, 167);
 }
