@@ -75,16 +75,14 @@ impl WorldIo {
         Ok(())
     }
 
-    /// Every reader and writer the session needs has matched.
+    /// Every reader and writer the session needs has matched. The latched topics need no
+    /// reader: a reader that matches later still gets their last sample.
     fn matched(&self, node: &Node, seats: usize, observers: usize) -> bool {
         let readers = seats + observers;
         matched_both_ways(&self.state, node, readers)
             && matched_both_ways(&self.outcome, node, readers)
             && self.actions.get_publisher_count(node) >= seats
             && self.poses.iter().all(|(_, p)| matched_both_ways(p, node, observers))
-            && matched_both_ways(&self.layout, node, observers)
-            && matched_both_ways(&self.markers, node, observers)
-            && matched_both_ways(&self.parameters, node, observers)
     }
 
     /// Takes every pending diagnostics message; returns how many were rejected (malformed, or
