@@ -162,7 +162,11 @@ fn a_pip_cyclone_observer_loses_nothing_in_30_sessions() {
     announced_observer_loses_nothing(PeerKind::PythonCyclone, 165);
 }
 
+/// Not in the default run either: a fresh-clone CI run (2026-12-16) had one Cyclone C session
+/// time out the same way as the Fast DDS ones (an agent's writers acknowledged by 0 of 2
+/// readers), so the RustDDS stall is not Fast DDS's alone (decision 0022). Run with `--ignored`.
 #[test]
+#[ignore = "one CI session of 30 timed out: RustDDS left an endpoint pair of the nodes unmatched (decision 0022)"]
 fn a_cyclone_c_observer_loses_nothing_in_30_sessions() {
     announced_observer_loses_nothing(PeerKind::CycloneC, 166);
 }
