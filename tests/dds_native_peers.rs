@@ -4,8 +4,7 @@
 //! project's own IDL. Each observes every topic of a session, with the values checked against
 //! the world's `trials.csv`, and takes a seat. Then the documented observer usage (start the
 //! observer, then the session with `-p observers:=1`) is repeated 30 times per peer, the pip
-//! Cyclone peer included, and no sample may be lost (the Fast DDS repetition only with
-//! `--ignored`: see its note). Inside the loopback-only namespace only.
+//! Cyclone peer included, and no sample may be lost. Inside the loopback-only namespace only.
 
 mod common;
 
@@ -162,20 +161,12 @@ fn a_pip_cyclone_observer_loses_nothing_in_30_sessions() {
     announced_observer_loses_nothing(PeerKind::PythonCyclone, 165);
 }
 
-/// Not in the default run either: a fresh-clone CI run (2026-12-16) had one Cyclone C session
-/// time out the same way as the Fast DDS ones (an agent's writers acknowledged by 0 of 2
-/// readers), so the RustDDS stall is not Fast DDS's alone (decision 0022). Run with `--ignored`.
 #[test]
-#[ignore = "one CI session of 30 timed out: RustDDS left an endpoint pair of the nodes unmatched (decision 0022)"]
 fn a_cyclone_c_observer_loses_nothing_in_30_sessions() {
     announced_observer_loses_nothing(PeerKind::CycloneC, 166);
 }
 
-/// Not in the default run: in 1 of 50 sessions measured one at a time (2026-12-16), with a Fast DDS
-/// participant in the domain, two of the Rust nodes never matched one endpoint pair (RustDDS
-/// discovery; decision 0022), so the session timed out. Run with `--ignored`.
 #[test]
-#[ignore = "in 1 of 50 sessions with a Fast DDS participant, RustDDS left one endpoint pair of the nodes unmatched (decision 0022)"]
 fn a_fast_dds_observer_loses_nothing_in_30_sessions() {
     announced_observer_loses_nothing(PeerKind::FastDds, 167);
 }

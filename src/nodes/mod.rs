@@ -139,8 +139,19 @@ pub fn matched_both_ways<T: serde::Serialize>(
     node: &Node,
     readers: usize,
 ) -> bool {
-    publisher.get_subscription_count(node) >= readers && rustdds::acknowledging_readers(publisher.guid()) >= readers
+    let matched = publisher.get_subscription_count(node) >= readers;
+    let acknowledged = rustdds::acknowledging_readers(publisher.guid()) >= readers;
+    if matched && !acknowledged {
+        // A reader we matched that never acknowledges may have lost our writer's discovery
+        // data for good (decision 0022): announce the writer again, at most every 2 s.
+        rustdds::reannounce_writer(publisher.guid(), REANNOUNCE_INTERVAL);
+    }
+    matched && acknowledged
 }
+
+/// How long [`matched_both_ways`] waits for a matched reader's acknowledgement before it
+/// announces the writer again: two of RustDDS's 1 s heartbeat periods.
+const REANNOUNCE_INTERVAL: std::time::Duration = std::time::Duration::from_secs(2);
 
 /// A subscription to `topic` (remapped, relative to the namespace). Our readers of volatile
 /// topics keep a deep history ([`reader_qos`]).
