@@ -10,6 +10,11 @@ use interactive_inference::maze::Seat;
 use std::process::Command;
 
 fn simulate_with_bag(out: &std::path::Path) {
+    simulate_with_bag_as(out, &[]);
+}
+
+/// `simulate --bag` with `extra` arguments (`--ros-distro`, `--bag-compression`).
+fn simulate_with_bag_as(out: &std::path::Path, extra: &[&str]) {
     let status = Command::new(env!("CARGO_BIN_EXE_interactive_inference"))
         .env("RUST_LOG", "warn")
         .args(["simulate", "--runs", "3", "--trials", "5", "--steps", "--config"])
@@ -18,9 +23,53 @@ fn simulate_with_bag(out: &std::path::Path) {
         .arg(out)
         .arg("--bag")
         .arg(out.join("bag"))
+        .args(extra)
         .status()
         .unwrap();
     assert!(status.success());
+}
+
+/// A bag for Humble's rosbag2, zstd-compressed: metadata version 5 with the QoS as YAML text
+/// of rmw's enum numbers (what Humble's `ros2 bag` parses; Jazzy's reads it too), no type
+/// hashes; rosbags and the Python mcap reader in time order decode it as the Jazzy bag.
+#[test]
+fn a_humble_bag_with_zstd_chunks_reads_like_the_jazzy_one() {
+    let out = std::env::temp_dir().join(format!("ii-bag-humble-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    simulate_with_bag_as(&out, &["--ros-distro", "humble", "--bag-compression", "zstd"]);
+    let bag = out.join("bag");
+    let meta: serde_yaml::Value =
+        serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
+    let info = &meta["rosbag2_bagfile_information"];
+    assert_eq!(info["version"].as_u64(), Some(5));
+    for t in info["topics_with_message_count"].as_sequence().unwrap() {
+        let topic = &t["topic_metadata"];
+        assert!(topic.get("type_description_hash").is_none(), "Humble has no type hashes: {topic:?}");
+        let text = topic["offered_qos_profiles"].as_str().expect("Humble keeps the QoS as text");
+        let profiles: serde_yaml::Value = serde_yaml::from_str(text).unwrap();
+        let latched = ["/maze/layout", "/maze/markers", "/world/parameters"].contains(&topic["name"].as_str().unwrap());
+        assert_eq!(profiles[0]["durability"].as_u64(), Some(if latched { 1 } else { 2 }), "{text}");
+        assert_eq!((profiles[0]["history"].as_u64(), profiles[0]["reliability"].as_u64()), (Some(1), Some(1)));
+    }
+    let read = Command::new(python())
+        .arg(root().join("tests/peers/read_bag.py"))
+        .arg(&bag)
+        .arg(root().join("msg"))
+        .output()
+        .unwrap();
+    assert!(read.status.success(), "{}", String::from_utf8_lossy(&read.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&read.stdout).expect("reader JSON");
+    assert!(v["rosbags"].get("error").is_none(), "rosbags: {}", v["rosbags"]);
+    assert_eq!(v["rosbags"], v["mcap"]);
+    let t = &v["mcap_time_order"];
+    assert_eq!(t["counts"], v["rosbags"]["counts"], "{t}");
+    assert!(t["chunks"].as_u64() > Some(0));
+    let mcap = std::fs::read(bag.join("bag_0.mcap")).unwrap();
+    let summary = mcap::Summary::read(&mcap).unwrap().unwrap();
+    assert!(summary.chunk_indexes.iter().all(|c| c.compression == "zstd"), "zstd chunks");
+    let channels: Vec<_> = summary.channels.values().collect();
+    assert!(channels.iter().all(|c| !c.metadata.contains_key("topic_type_hash")), "no type hash for Humble");
+    let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]
@@ -38,6 +87,21 @@ fn both_readers_decode_the_offline_bag_to_what_the_run_produced() {
     let v: serde_json::Value = serde_json::from_slice(&read.stdout).expect("reader JSON");
     assert_eq!(v["rosbags"], v["mcap"], "the two readers disagree");
     let r = &v["rosbags"];
+    // In log-time order through the summary's chunk indexes (as a player reads), the same.
+    let t = &v["mcap_time_order"];
+    assert!(t.get("error").is_none(), "time-ordered reading failed: {t}");
+    for key in ["counts", "states", "outcomes", "layout", "markers", "parameters"] {
+        assert_eq!(t[key], r[key], "time-ordered reading differs in {key}");
+    }
+    assert!(t["chunks"].as_u64() > Some(0) && t["chunks"] == t["chunk_indexes"], "chunked and indexed: {t}");
+    let channels = r["counts"].as_object().unwrap().len();
+    assert_eq!(t["indexed_channels"].as_array().unwrap().len(), channels, "every channel has message indexes");
+    // The rosbag2 record: what metadata.yaml says, as rosbag2 stores it in the file.
+    let serialized = t["metadata"]["rosbag2"]["serialized_metadata"].as_str().expect("rosbag2 metadata record");
+    let yaml = std::fs::read_to_string(out.join("bag/metadata.yaml")).unwrap();
+    let inner: serde_yaml::Value =
+        serde_yaml::from_str::<serde_yaml::Value>(&yaml).unwrap()["rosbag2_bagfile_information"].clone();
+    assert_eq!(serde_yaml::from_str::<serde_yaml::Value>(serialized).unwrap(), inner);
     let trials = std::fs::read_to_string(out.join("trials.csv")).unwrap();
     let rows: Vec<Vec<&str>> = trials.lines().skip(1).map(|l| l.split(',').collect()).collect();
     let steps: u64 = rows.iter().map(|c| c[3].parse::<u64>().unwrap()).sum();
@@ -349,14 +413,26 @@ fn repair_makes_a_cut_bag_open_in_both_readers_with_every_complete_record() {
     let cut = read(&bag);
     assert!(cut["rosbags"].get("error").is_some(), "rosbags was expected to refuse the cut file");
     assert!(cut["mcap"].get("error").is_some(), "mcap's seeking reader was expected to refuse the cut file");
-    let complete: u64 = cut["mcap_stream"]["counts"].as_object().unwrap().values().map(|n| n.as_u64().unwrap()).sum();
     let said = repair(&bag);
-    assert!(said.contains(&format!("rewritten with {complete} messages, an incomplete last record dropped")), "{said}");
+    let complete: u64 = said
+        .split("rewritten with ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{said}"));
+    assert!(said.contains("an incomplete last record dropped"), "{said}");
     let fixed = read(&bag);
     assert!(fixed["rosbags"].get("error").is_none(), "{}", fixed["rosbags"]);
     assert_eq!(fixed["rosbags"], fixed["mcap"]);
-    assert_eq!(fixed["mcap"]["counts"], cut["mcap_stream"]["counts"]);
-    assert_eq!(fixed["mcap"]["states"], cut["mcap_stream"]["states"]);
+    // The Python stream reader gets the complete chunks before the cut; repair also keeps the
+    // complete records of the chunk the cut goes through (decision 0023). Both are in order.
+    let counts =
+        |v: &serde_json::Value| -> u64 { v["counts"].as_object().unwrap().values().map(|n| n.as_u64().unwrap()).sum() };
+    assert_eq!(counts(&fixed["mcap"]), complete);
+    assert!(complete >= counts(&cut["mcap_stream"]) && complete > 0, "{said}");
+    let (streamed, kept) =
+        (cut["mcap_stream"]["states"].as_array().unwrap(), fixed["mcap"]["states"].as_array().unwrap());
+    assert_eq!(&kept[..streamed.len()], streamed.as_slice(), "the streamed states are the repaired bag's first ones");
     // Nothing is lost: the originals stay beside it, and the metadata counts the file.
     assert_eq!(std::fs::read(bag.join("bag_0.mcap.broken")).unwrap().len(), bytes.len() * 3 / 5 + 7);
     assert!(bag.join("metadata.yaml.broken").exists());

@@ -106,6 +106,40 @@ pub fn check(bytes: &[u8]) -> Result<Findings, Damage> {
     Ok(Findings { truncated_at, has_footer })
 }
 
+/// The complete records at the start of a chunk that the file's end cuts off (`at`: where
+/// the chunk record starts): for an uncompressed chunk its bytes up to the cut, for a zstd one
+/// what decompresses from them (zstd gives back whole blocks, up to 128 KiB each); `None` when
+/// `at` holds no chunk header. The chunk's CRC covers
+/// the whole chunk, so these records are only checked for framing.
+pub(super) fn cut_chunk_records(bytes: &[u8], at: usize) -> Option<Vec<u8>> {
+    if bytes.get(at) != Some(&CHUNK) {
+        return None;
+    }
+    let body = bytes.get(at + 9..)?;
+    let name_len = u32_at(body, 28)? as usize;
+    let name = body.get(32..32 + name_len)?;
+    let records = body.get(32 + name_len + 8..)?;
+    let plain = match name {
+        b"" => records.to_vec(),
+        b"zstd" => {
+            let mut out = Vec::new();
+            let mut decoder = zstd::stream::read::Decoder::new(records).ok()?;
+            // Reads until the cut ends the frame; what came out before is kept.
+            let _ = std::io::Read::read_to_end(&mut decoder, &mut out);
+            out
+        }
+        _ => return None,
+    };
+    let mut end = 0usize;
+    while let Some(length) = u64_at(&plain, end + 1) {
+        match (end as u64).checked_add(9).and_then(|e| e.checked_add(length)).filter(|&e| e <= plain.len() as u64) {
+            Some(next) => end = next as usize,
+            None => break,
+        }
+    }
+    Some(plain[..end].to_vec())
+}
+
 /// A chunk's header fits its record, its records section fits the rest, and the records of an
 /// uncompressed chunk tile that section exactly. (mcap 0.26 subtracts an inner record's length
 /// from what is left of the chunk unchecked: it overflows on a record that claims too much,
@@ -231,5 +265,37 @@ mod tests {
         short.truncate(MAGIC.len() + 9);
         short[MAGIC.len() + 1..].copy_from_slice(&0u64.to_le_bytes());
         assert!(matches!(check(&short), Err(Damage::Framing { .. })));
+    }
+
+    #[test]
+    fn a_file_cut_inside_a_chunk_keeps_the_chunks_complete_records() {
+        use crate::bag::{BagOptions, BagWriter, Compression, Layout};
+        for compression in [Compression::None, Compression::Zstd] {
+            let dir = std::env::temp_dir().join(format!("ii-cut-chunk-{compression:?}-{}", std::process::id()));
+            let _ = std::fs::remove_dir_all(&dir);
+            let options = BagOptions { layout: Layout::Chunked(compression), ..BagOptions::default() };
+            let mut bag = BagWriter::create_with(&dir, Default::default(), options).unwrap();
+            // 4000 messages: over zstd's 128 KiB block, the unit a cut zstd frame gives back.
+            for i in 0..4000u64 {
+                // Varied bytes, so that zstd has something to do.
+                let data: Vec<u8> = (0..64).map(|k| ((i * 31 + k * 7) % 251) as u8).collect();
+                bag.write_serialized("/chatter", ("std_msgs/msg/String", "string data\n"), 1_000 + i, &data).unwrap();
+            }
+            bag.finish().unwrap();
+            let file = dir.join("bag_0.mcap");
+            let bytes = std::fs::read(&file).unwrap();
+            // One chunk holds everything: cut it in its middle.
+            let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+            let [chunk] = summary.chunk_indexes.as_slice() else { panic!("one chunk") };
+            let cut = &bytes[..(chunk.chunk_start_offset + chunk.chunk_length / 2) as usize];
+            let read = crate::bag::messages_of(cut, &file).unwrap();
+            assert!(read.truncated_at.is_some(), "{compression:?}");
+            let n = read.messages.len();
+            assert!((1..4000).contains(&n), "{compression:?}: {n} of 4000 messages from half a chunk");
+            for (i, m) in read.messages.iter().enumerate() {
+                assert_eq!(m.log_time, 1_000 + i as u64, "{compression:?}: in order, none altered");
+            }
+            std::fs::remove_dir_all(&dir).unwrap();
+        }
     }
 }

@@ -4,134 +4,189 @@
 //! fresh data-end record, summary and footer in one positioned write over the previous
 //! summary. So the file on disk always ends with a valid footer: a process killed between
 //! checkpoints leaves a file that every MCAP reader (seeking or streaming, rosbags included)
-//! opens, holding everything up to the last checkpoint. Unchunked, no compression; the bytes
-//! equal what the `mcap` crate's writer produces with the same options (tested).
+//! opens, holding everything up to the last checkpoint.
+//!
+//! [`Layout::Chunked`] (what rosbag2 writes, and the bags' default) puts each checkpoint's
+//! records in one chunk, optionally zstd-compressed, followed by its message indexes; the
+//! summary then lists every chunk, so readers can read in time order and seek. With one
+//! checkpoint, or unchunked, the bytes equal what the `mcap` crate's writer produces with the
+//! same options (tested).
 
+use super::mcap_records::{
+    channel_record, chunk_index_record, chunk_record, map_u16, message_index_record, message_record,
+    metadata_index_record, metadata_record, op, schema_record, ChannelEntry, ChunkHeader, ChunkIndexEntry,
+    MetadataIndexEntry, Record, SchemaEntry, MAGIC,
+};
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io;
 use std::os::unix::fs::FileExt;
 
-const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
-
-mod op {
-    pub const HEADER: u8 = 0x01;
-    pub const FOOTER: u8 = 0x02;
-    pub const SCHEMA: u8 = 0x03;
-    pub const CHANNEL: u8 = 0x04;
-    pub const MESSAGE: u8 = 0x05;
-    pub const STATISTICS: u8 = 0x0B;
-    pub const SUMMARY_OFFSET: u8 = 0x0E;
-    pub const DATA_END: u8 = 0x0F;
+/// How chunks are compressed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Compression {
+    /// Stored as they are (rosbag2's default).
+    None,
+    /// zstd at level 1 (rosbag2's `zstd_fast` preset uses zstd's fastest levels too).
+    Zstd,
 }
 
-/// Little-endian record encoding.
+impl Compression {
+    fn name(self) -> &'static str {
+        match self {
+            Compression::None => "",
+            Compression::Zstd => "zstd",
+        }
+    }
+}
+
+/// Where messages go in the data section.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layout {
+    /// Every record directly in the data section, no indexes.
+    Unchunked,
+    /// One chunk per checkpoint, with message indexes and a chunk index in the summary.
+    Chunked(Compression),
+}
+
+/// The records of the chunk being filled: uncompressed, with what its index needs.
 #[derive(Default)]
-struct Record(Vec<u8>);
-
-impl Record {
-    fn u16(mut self, v: u16) -> Self {
-        self.0.extend_from_slice(&v.to_le_bytes());
-        self
-    }
-    fn u32(mut self, v: u32) -> Self {
-        self.0.extend_from_slice(&v.to_le_bytes());
-        self
-    }
-    fn u64(mut self, v: u64) -> Self {
-        self.0.extend_from_slice(&v.to_le_bytes());
-        self
-    }
-    fn bytes(mut self, v: &[u8]) -> Self {
-        self.0.extend_from_slice(v);
-        self
-    }
-    /// A length-prefixed (u32) byte run: MCAP strings, byte arrays and maps.
-    fn prefixed(self, v: &[u8]) -> Self {
-        self.u32(v.len() as u32).bytes(v)
-    }
-    fn emit(self, opcode: u8, out: &mut Vec<u8>) {
-        out.push(opcode);
-        out.extend_from_slice(&(self.0.len() as u64).to_le_bytes());
-        out.extend_from_slice(&self.0);
-    }
-}
-
-struct SchemaEntry {
-    id: u16,
-    name: String,
-    encoding: String,
-    data: Vec<u8>,
-}
-
-struct ChannelEntry {
-    id: u16,
-    schema_id: u16,
-    topic: String,
-    message_encoding: String,
-    metadata: Vec<(String, String)>,
+struct OpenChunk {
+    records: Vec<u8>,
+    bounds: Option<(u64, u64)>,
+    /// Per channel: (log time, offset in `records`) of each message.
+    indexes: BTreeMap<u16, Vec<(u64, u64)>>,
 }
 
 /// A growing MCAP file; see the module doc.
 pub struct McapFile {
     file: File,
+    layout: Layout,
     /// End of the data section already on disk.
     committed: u64,
     /// Length of the file on disk (data section, then the last summary and footer).
     on_disk: u64,
+    /// Data-section bytes waiting for the next checkpoint (after the chunk is closed).
     pending: Vec<u8>,
+    chunk: OpenChunk,
     /// CRC-32 of the data section so far (committed and pending).
     data_crc: crc32fast::Hasher,
     schemas: Vec<SchemaEntry>,
     channels: Vec<ChannelEntry>,
     counts: BTreeMap<u16, u64>,
     bounds: Option<(u64, u64)>,
-}
-
-fn map_u16(entries: &BTreeMap<u16, u64>) -> Vec<u8> {
-    entries.iter().flat_map(|(k, v)| k.to_le_bytes().into_iter().chain(v.to_le_bytes())).collect()
+    chunk_indexes: Vec<ChunkIndexEntry>,
+    metadata_indexes: Vec<MetadataIndexEntry>,
 }
 
 impl McapFile {
     /// Starts the file (magic and header) and checkpoints, so even an empty file is valid.
-    pub fn create(file: File, profile: &str, library: &str) -> io::Result<Self> {
+    pub fn create(file: File, profile: &str, library: &str, layout: Layout) -> io::Result<Self> {
         let mut me = Self {
             file,
+            layout,
             committed: 0,
             on_disk: 0,
             pending: Vec::new(),
+            chunk: OpenChunk::default(),
             data_crc: crc32fast::Hasher::new(),
             schemas: Vec::new(),
             channels: Vec::new(),
             counts: BTreeMap::new(),
             bounds: None,
+            chunk_indexes: Vec::new(),
+            metadata_indexes: Vec::new(),
         };
         let mut start = MAGIC.to_vec();
         Record::default().prefixed(profile.as_bytes()).prefixed(library.as_bytes()).emit(op::HEADER, &mut start);
-        me.append(&start);
+        me.append_direct(&start)?;
         me.checkpoint()?;
         Ok(me)
     }
 
-    fn append(&mut self, bytes: &[u8]) {
+    /// File offset the next direct data-section byte will have.
+    fn data_position(&self) -> u64 {
+        self.committed + self.pending.len() as u64
+    }
+
+    /// Appends bytes outside any chunk (closing the open one first).
+    fn append_direct(&mut self, bytes: &[u8]) -> io::Result<()> {
+        self.close_chunk()?;
         self.data_crc.update(bytes);
         self.pending.extend_from_slice(bytes);
+        Ok(())
+    }
+
+    /// Appends a schema, channel or message record where the layout puts it.
+    fn append_record(&mut self, rec: &[u8]) -> io::Result<()> {
+        match self.layout {
+            Layout::Unchunked => self.append_direct(rec),
+            Layout::Chunked(_) => {
+                self.chunk.records.extend_from_slice(rec);
+                Ok(())
+            }
+        }
+    }
+
+    /// Moves the open chunk (if it holds anything) into the data section, with its message
+    /// indexes, and lists it for the summary.
+    fn close_chunk(&mut self) -> io::Result<()> {
+        let Layout::Chunked(compression) = self.layout else { return Ok(()) };
+        if self.chunk.records.is_empty() {
+            return Ok(());
+        }
+        let chunk = std::mem::take(&mut self.chunk);
+        let stored = match compression {
+            Compression::None => chunk.records.clone(),
+            Compression::Zstd => zstd::bulk::compress(&chunk.records, 1)?,
+        };
+        let (start_time, end_time) = chunk.bounds.unwrap_or((0, 0));
+        let header = ChunkHeader {
+            start_time,
+            end_time,
+            uncompressed_size: chunk.records.len() as u64,
+            uncompressed_crc: crc32fast::hash(&chunk.records),
+            compression: compression.name(),
+        };
+        let chunk_offset = self.data_position();
+        let mut out = Vec::with_capacity(stored.len() + 128);
+        chunk_record(&header, &stored, &mut out);
+        let chunk_length = out.len() as u64;
+        let mut message_index_offsets = BTreeMap::new();
+        for (channel, entries) in &chunk.indexes {
+            message_index_offsets.insert(*channel, chunk_offset + out.len() as u64);
+            message_index_record(*channel, entries, &mut out);
+        }
+        self.chunk_indexes.push(ChunkIndexEntry {
+            start_time,
+            end_time,
+            chunk_offset,
+            chunk_length,
+            message_index_offsets,
+            message_index_length: out.len() as u64 - chunk_length,
+            compression: compression.name(),
+            compressed_size: stored.len() as u64,
+            uncompressed_size: chunk.records.len() as u64,
+        });
+        self.data_crc.update(&out);
+        self.pending.extend_from_slice(&out);
+        Ok(())
     }
 
     /// Adds a schema (ids from 1) and returns its id.
-    pub fn add_schema(&mut self, name: &str, encoding: &str, data: &[u8]) -> u16 {
+    pub fn add_schema(&mut self, name: &str, encoding: &str, data: &[u8]) -> io::Result<u16> {
         let id = self.schemas.len() as u16 + 1;
         let entry = SchemaEntry { id, name: name.into(), encoding: encoding.into(), data: data.to_vec() };
         let mut rec = Vec::new();
         schema_record(&entry, &mut rec);
-        self.append(&rec);
+        self.append_record(&rec)?;
         self.schemas.push(entry);
-        id
+        Ok(id)
     }
 
     /// Adds a channel (ids from 1, no metadata) and returns its id.
     #[cfg(test)]
-    pub fn add_channel(&mut self, schema_id: u16, topic: &str, message_encoding: &str) -> u16 {
+    pub fn add_channel(&mut self, schema_id: u16, topic: &str, message_encoding: &str) -> io::Result<u16> {
         self.add_channel_with(schema_id, topic, message_encoding, Vec::new())
     }
 
@@ -142,43 +197,57 @@ impl McapFile {
         topic: &str,
         message_encoding: &str,
         metadata: Vec<(String, String)>,
-    ) -> u16 {
+    ) -> io::Result<u16> {
         let id = self.channels.len() as u16 + 1;
         let entry =
             ChannelEntry { id, schema_id, topic: topic.into(), message_encoding: message_encoding.into(), metadata };
         let mut rec = Vec::new();
         channel_record(&entry, &mut rec);
-        self.append(&rec);
+        self.append_record(&rec)?;
         self.channels.push(entry);
-        id
+        Ok(id)
     }
 
-    /// Appends a message on a channel from [`Self::add_channel`].
-    pub fn write_message(&mut self, channel_id: u16, sequence: u32, log_time: u64, publish_time: u64, data: &[u8]) {
-        let mut rec = Vec::with_capacity(data.len() + 40);
-        Record::default()
-            .u16(channel_id)
-            .u32(sequence)
-            .u64(log_time)
-            .u64(publish_time)
-            .bytes(data)
-            .emit(op::MESSAGE, &mut rec);
-        self.append(&rec);
+    /// Appends a message on a channel from [`Self::add_channel_with`].
+    pub fn write_message(
+        &mut self,
+        channel_id: u16,
+        sequence: u32,
+        log_time: u64,
+        publish_time: u64,
+        data: &[u8],
+    ) -> io::Result<()> {
+        let rec = message_record(channel_id, sequence, log_time, publish_time, data);
+        if let Layout::Chunked(_) = self.layout {
+            let offset = self.chunk.records.len() as u64;
+            self.chunk.indexes.entry(channel_id).or_default().push((log_time, offset));
+            self.chunk.bounds = Some(widen(self.chunk.bounds, log_time));
+        }
+        self.append_record(&rec)?;
         *self.counts.entry(channel_id).or_insert(0) += 1;
-        self.bounds = Some(match self.bounds {
-            None => (log_time, log_time),
-            Some((a, b)) => (a.min(log_time), b.max(log_time)),
-        });
+        self.bounds = Some(widen(self.bounds, log_time));
+        Ok(())
+    }
+
+    /// Appends a metadata record (outside any chunk) and lists it in the summary.
+    pub fn write_metadata(&mut self, name: &str, entries: &[(String, String)]) -> io::Result<()> {
+        self.close_chunk()?;
+        let mut rec = Vec::new();
+        metadata_record(name, entries, &mut rec);
+        let offset = self.data_position();
+        self.metadata_indexes.push(MetadataIndexEntry { offset, length: rec.len() as u64, name: name.into() });
+        self.append_direct(&rec)
     }
 
     /// Bytes waiting for the next checkpoint.
     pub fn pending_bytes(&self) -> usize {
-        self.pending.len()
+        self.pending.len() + self.chunk.records.len()
     }
 
-    /// Writes the pending records, a data-end record, the summary and the footer in one
-    /// positioned write, after which the file on disk is a complete MCAP.
+    /// Writes the pending records (the open chunk closed), a data-end record, the summary and
+    /// the footer in one positioned write, after which the file on disk is a complete MCAP.
     pub fn checkpoint(&mut self) -> io::Result<()> {
+        self.close_chunk()?;
         let mut tail = std::mem::take(&mut self.pending);
         let data_end = self.committed + tail.len() as u64;
         Record::default().u32(self.data_crc.clone().finalize()).emit(op::DATA_END, &mut tail);
@@ -205,20 +274,16 @@ impl McapFile {
         let begin = out.len();
         let at = |out: &Vec<u8>| summary_start + (out.len() - begin) as u64;
         let mut offsets = Vec::new();
-        let group = |opcode: u8, start: u64, out: &Vec<u8>| (opcode, start, at(out) - start);
+        let mut group = |opcode: u8, start: u64, out: &Vec<u8>| offsets.push((opcode, start, at(out) - start));
         if !self.schemas.is_empty() {
             let start = at(out);
-            for s in &self.schemas {
-                schema_record(s, out);
-            }
-            offsets.push(group(op::SCHEMA, start, out));
+            self.schemas.iter().for_each(|s| schema_record(s, out));
+            group(op::SCHEMA, start, out);
         }
         if !self.channels.is_empty() {
             let start = at(out);
-            for c in &self.channels {
-                channel_record(c, out);
-            }
-            offsets.push(group(op::CHANNEL, start, out));
+            self.channels.iter().for_each(|c| channel_record(c, out));
+            group(op::CHANNEL, start, out);
         }
         let start = at(out);
         let (first, last) = self.bounds.unwrap_or((0, 0));
@@ -227,13 +292,23 @@ impl McapFile {
             .u16(self.schemas.len() as u16)
             .u32(self.channels.len() as u32)
             .u32(0) // attachments
-            .u32(0) // metadata records
-            .u32(0) // chunks
+            .u32(self.metadata_indexes.len() as u32)
+            .u32(self.chunk_indexes.len() as u32)
             .u64(first)
             .u64(last)
             .prefixed(&map_u16(&self.counts))
             .emit(op::STATISTICS, out);
-        offsets.push(group(op::STATISTICS, start, out));
+        group(op::STATISTICS, start, out);
+        if !self.chunk_indexes.is_empty() {
+            let start = at(out);
+            self.chunk_indexes.iter().for_each(|c| chunk_index_record(c, out));
+            group(op::CHUNK_INDEX, start, out);
+        }
+        if !self.metadata_indexes.is_empty() {
+            let start = at(out);
+            self.metadata_indexes.iter().for_each(|m| metadata_index_record(m, out));
+            group(op::METADATA_INDEX, start, out);
+        }
         let offsets_start = at(out);
         for (opcode, start, length) in offsets {
             Record(vec![opcode]).u64(start).u64(length).emit(op::SUMMARY_OFFSET, out);
@@ -250,35 +325,11 @@ impl McapFile {
     }
 }
 
-fn schema_record(s: &SchemaEntry, out: &mut Vec<u8>) {
-    Record::default()
-        .u16(s.id)
-        .prefixed(s.name.as_bytes())
-        .prefixed(s.encoding.as_bytes())
-        .prefixed(&s.data)
-        .emit(op::SCHEMA, out);
-}
-
-fn channel_record(c: &ChannelEntry, out: &mut Vec<u8>) {
-    Record::default()
-        .u16(c.id)
-        .u16(c.schema_id)
-        .prefixed(c.topic.as_bytes())
-        .prefixed(c.message_encoding.as_bytes())
-        .prefixed(&string_map(&c.metadata))
-        .emit(op::CHANNEL, out);
-}
-
-/// An MCAP `Map<string, string>` body: each key and value length-prefixed.
-fn string_map(entries: &[(String, String)]) -> Vec<u8> {
-    let mut out = Vec::new();
-    for (k, v) in entries {
-        for s in [k, v] {
-            out.extend_from_slice(&(s.len() as u32).to_le_bytes());
-            out.extend_from_slice(s.as_bytes());
-        }
+fn widen(bounds: Option<(u64, u64)>, t: u64) -> (u64, u64) {
+    match bounds {
+        None => (t, t),
+        Some((a, b)) => (a.min(t), b.max(t)),
     }
-    out
 }
 
 #[cfg(test)]
@@ -297,12 +348,13 @@ mod tests {
     const TOPICS: [(&str, usize); 3] = [("/a", 0), ("/b", 1), ("/c", 0)];
     const SCHEMAS: [(&str, &[u8]); 2] = [("p/msg/A", b"int32 x\n"), ("p/msg/B", b"string s\n")];
 
-    fn with_mcap_crate(msgs: &[Msg]) -> Vec<u8> {
+    fn with_mcap_crate(msgs: &[Msg], chunks: bool) -> Vec<u8> {
         let mut w = mcap::WriteOptions::new()
             .profile("ros2")
             .library("lib")
             .compression(None)
-            .use_chunks(false)
+            .use_chunks(chunks)
+            .chunk_size(None)
             .create(Cursor::new(Vec::new()))
             .unwrap();
         let schemas: Vec<u16> = SCHEMAS.iter().map(|(n, d)| w.add_schema(n, "ros2msg", d).unwrap()).collect();
@@ -328,14 +380,15 @@ mod tests {
     #[test]
     fn bytes_equal_the_mcap_crate_writer_whatever_the_checkpoints() {
         let msgs = messages();
-        let expected = with_mcap_crate(&msgs);
+        let expected = with_mcap_crate(&msgs, false);
         for every in [1, 5, 40, 1000] {
             let path = temp(&format!("eq{every}"));
-            let mut f = McapFile::create(File::create(&path).unwrap(), "ros2", "lib").unwrap();
-            let schemas: Vec<u16> = SCHEMAS.iter().map(|(n, d)| f.add_schema(n, "ros2msg", d)).collect();
-            let channels: Vec<u16> = TOPICS.iter().map(|(t, s)| f.add_channel(schemas[*s], t, "cdr")).collect();
+            let mut f = McapFile::create(File::create(&path).unwrap(), "ros2", "lib", Layout::Unchunked).unwrap();
+            let schemas: Vec<u16> = SCHEMAS.iter().map(|(n, d)| f.add_schema(n, "ros2msg", d).unwrap()).collect();
+            let channels: Vec<u16> =
+                TOPICS.iter().map(|(t, s)| f.add_channel(schemas[*s], t, "cdr").unwrap()).collect();
             for (i, (c, seq, t, data)) in msgs.iter().enumerate() {
-                f.write_message(channels[*c], *seq, *t, *t, data);
+                f.write_message(channels[*c], *seq, *t, *t, data).unwrap();
                 if i % every == 0 {
                     f.checkpoint().unwrap();
                 }
@@ -346,18 +399,27 @@ mod tests {
         }
     }
 
+    const LAYOUTS: [Layout; 3] =
+        [Layout::Unchunked, Layout::Chunked(Compression::None), Layout::Chunked(Compression::Zstd)];
+
     #[test]
     fn after_every_checkpoint_the_file_on_disk_is_a_complete_mcap() {
-        let path = temp("complete");
-        let mut f = McapFile::create(File::create(&path).unwrap(), "ros2", "lib").unwrap();
+        for layout in LAYOUTS {
+            complete_after_every_checkpoint(layout);
+        }
+    }
+
+    fn complete_after_every_checkpoint(layout: Layout) {
+        let path = temp(&format!("complete-{layout:?}"));
+        let mut f = McapFile::create(File::create(&path).unwrap(), "ros2", "lib", layout).unwrap();
         let summary =
             mcap::Summary::read(&std::fs::read(&path).unwrap()).unwrap().expect("an empty file has a summary");
         assert_eq!(summary.stats.map(|s| s.message_count), Some(0));
-        let schema = f.add_schema("p/msg/A", "ros2msg", b"int32 x\n");
-        let channel = f.add_channel(schema, "/a", "cdr");
+        let schema = f.add_schema("p/msg/A", "ros2msg", b"int32 x\n").unwrap();
+        let channel = f.add_channel(schema, "/a", "cdr").unwrap();
         for round in 1..=4u64 {
             for i in 0..round {
-                f.write_message(channel, i as u32, round * 100 + i, round * 100 + i, &[round as u8, i as u8]);
+                f.write_message(channel, i as u32, round * 100 + i, round * 100 + i, &[round as u8, i as u8]).unwrap();
             }
             // Not yet on disk: the file still holds the previous checkpoint, complete.
             let before = std::fs::read(&path).unwrap();
@@ -366,13 +428,67 @@ mod tests {
             f.checkpoint().unwrap();
             let bytes = std::fs::read(&path).unwrap();
             let summary = mcap::Summary::read(&bytes).unwrap().expect("summary after a checkpoint");
-            let stats = summary.stats.unwrap();
+            let stats = summary.stats.clone().unwrap();
             assert_eq!(stats.message_count, (1..=round).sum::<u64>());
             assert_eq!(stats.message_end_time, round * 100 + round - 1);
             let read: Vec<_> = mcap::MessageStream::new(&bytes).unwrap().map(|m| m.unwrap().data.to_vec()).collect();
             assert_eq!(read.len() as u64, stats.message_count);
             assert_eq!(read.last().unwrap(), &vec![round as u8, (round - 1) as u8]);
+            let chunks = summary.chunk_indexes.len() as u64;
+            assert_eq!(
+                chunks,
+                if layout == Layout::Unchunked { 0 } else { round },
+                "{layout:?}: one chunk per checkpoint"
+            );
+            // Indexed reading: every chunk's messages through its summary entry and indexes.
+            let mut indexed = Vec::new();
+            for chunk in &summary.chunk_indexes {
+                for m in summary.read_message_indexes(&bytes, chunk).unwrap().values().flatten() {
+                    indexed.push(summary.seek_message(&bytes, chunk, m).unwrap().data.to_vec());
+                }
+            }
+            if layout != Layout::Unchunked {
+                assert_eq!(indexed.len() as u64, stats.message_count, "{layout:?}: every message indexed");
+            }
         }
         std::fs::remove_file(&path).unwrap();
+    }
+
+    #[test]
+    fn one_chunk_equals_the_mcap_crate_chunked_writer() {
+        let msgs = messages();
+        let expected = with_mcap_crate(&msgs, true);
+        let path = temp("chunked-eq");
+        let mut f =
+            McapFile::create(File::create(&path).unwrap(), "ros2", "lib", Layout::Chunked(Compression::None)).unwrap();
+        let schemas: Vec<u16> = SCHEMAS.iter().map(|(n, d)| f.add_schema(n, "ros2msg", d).unwrap()).collect();
+        let channels: Vec<u16> = TOPICS.iter().map(|(t, s)| f.add_channel(schemas[*s], t, "cdr").unwrap()).collect();
+        for (c, seq, t, data) in &msgs {
+            f.write_message(channels[*c], *seq, *t, *t, data).unwrap();
+        }
+        f.checkpoint().unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), expected);
+        std::fs::remove_file(&path).unwrap();
+    }
+
+    #[test]
+    fn a_metadata_record_is_listed_in_the_summary_and_read_back() {
+        for layout in LAYOUTS {
+            let path = temp(&format!("meta-{layout:?}"));
+            let mut f = McapFile::create(File::create(&path).unwrap(), "ros2", "lib", layout).unwrap();
+            let schema = f.add_schema("p/msg/A", "ros2msg", b"int32 x\n").unwrap();
+            let channel = f.add_channel(schema, "/a", "cdr").unwrap();
+            f.write_message(channel, 1, 5, 5, &[1]).unwrap();
+            f.write_metadata("rosbag2", &[("serialized_metadata".into(), "a: 1\n".into())]).unwrap();
+            f.checkpoint().unwrap();
+            let bytes = std::fs::read(&path).unwrap();
+            let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+            assert_eq!(summary.metadata_indexes.len(), 1, "{layout:?}");
+            let meta = mcap::read::metadata(&bytes, &summary.metadata_indexes[0]).unwrap();
+            assert_eq!(meta.name, "rosbag2");
+            assert_eq!(meta.metadata.get("serialized_metadata").map(String::as_str), Some("a: 1\n"));
+            assert_eq!(mcap::MessageStream::new(&bytes).unwrap().count(), 1, "{layout:?}");
+            std::fs::remove_file(&path).unwrap();
+        }
     }
 }

@@ -4,6 +4,7 @@
 
 pub mod integrity;
 mod mcap_file;
+mod mcap_records;
 pub(crate) mod offline;
 pub mod qos;
 pub(crate) mod read;
@@ -19,6 +20,8 @@ pub use repair::{repair, RepairReport};
 pub use seat_script::SeatScript;
 
 use mcap_file::McapFile;
+pub use mcap_file::{Compression, Layout};
+pub use qos::RosDistro;
 
 use crate::interface::schema::MessageSchema;
 use serde::Serialize;
@@ -61,6 +64,21 @@ pub enum BagError {
 /// The MCAP header's library field.
 pub const LIBRARY: &str = concat!("interactive_inference ", env!("CARGO_PKG_VERSION"));
 
+/// How a bag is written: the MCAP layout and the rosbag2 release it is for (decision 0023).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BagOptions {
+    /// Chunked (rosbag2's default, indexed) or not, and the chunks' compression.
+    pub layout: Layout,
+    /// Humble's or Jazzy's metadata and QoS encoding.
+    pub distro: RosDistro,
+}
+
+impl Default for BagOptions {
+    fn default() -> Self {
+        Self { layout: Layout::Chunked(Compression::None), distro: RosDistro::Jazzy }
+    }
+}
+
 /// Memory held between checkpoints before one is forced (bounds `simulate --bag`'s memory).
 const AUTO_CHECKPOINT_BYTES: usize = 4 << 20;
 
@@ -87,6 +105,7 @@ pub struct BagWriter {
     first: Option<u64>,
     last: u64,
     custom_data: BTreeMap<String, String>,
+    distro: RosDistro,
 }
 
 /// The files a [`BagWriter`] writes in its directory.
@@ -107,19 +126,34 @@ impl Default for BagNames {
 }
 
 impl BagWriter {
-    /// Creates `dir` (which must not hold a bag yet) with `bag_0.mcap`.
+    /// Creates `dir` (which must not hold a bag yet) with `bag_0.mcap`, as [`BagOptions`]'s
+    /// default.
     pub fn create(dir: &Path, custom_data: BTreeMap<String, String>) -> Result<Self, BagError> {
+        Self::create_with(dir, custom_data, BagOptions::default())
+    }
+
+    /// [`Self::create`] with `options`.
+    pub fn create_with(
+        dir: &Path,
+        custom_data: BTreeMap<String, String>,
+        options: BagOptions,
+    ) -> Result<Self, BagError> {
         if dir.join("metadata.yaml").exists() {
             let e =
                 BagError::Io { path: dir.to_path_buf(), message: "already holds a bag (metadata.yaml exists)".into() };
             return Err(e);
         }
-        Self::create_at(dir, BagNames::default(), custom_data)
+        Self::create_at(dir, BagNames::default(), custom_data, options)
     }
 
     /// Creates a bag in `dir` under `names`; an existing file of those names is never
     /// overwritten (an error names it).
-    pub fn create_at(dir: &Path, names: BagNames, custom_data: BTreeMap<String, String>) -> Result<Self, BagError> {
+    pub fn create_at(
+        dir: &Path,
+        names: BagNames,
+        custom_data: BTreeMap<String, String>,
+        options: BagOptions,
+    ) -> Result<Self, BagError> {
         let io =
             |path: &Path, e: &dyn std::fmt::Display| BagError::Io { path: path.to_path_buf(), message: e.to_string() };
         std::fs::create_dir_all(dir).map_err(|e| io(dir, &e))?;
@@ -130,7 +164,7 @@ impl BagWriter {
             .create_new(true)
             .open(&path)
             .map_err(|e| io(&path, &e))?;
-        let writer = McapFile::create(f, "ros2", LIBRARY).map_err(|e| io(&path, &e))?;
+        let writer = McapFile::create(f, "ros2", LIBRARY, options.layout).map_err(|e| io(&path, &e))?;
         Ok(Self {
             dir: dir.to_path_buf(),
             file: names.listed.clone(),
@@ -142,6 +176,7 @@ impl BagWriter {
             first: None,
             last: 0,
             custom_data,
+            distro: options.distro,
         })
     }
 
@@ -175,21 +210,25 @@ impl BagWriter {
             let schema_id = match self.schemas.get(&type_name) {
                 Some(&id) => id,
                 None => {
-                    let id = self.writer.add_schema(&type_name, "ros2msg", schema.as_bytes());
+                    let id =
+                        self.writer.add_schema(&type_name, "ros2msg", schema.as_bytes()).map_err(|e| self.io(&e))?;
                     self.schemas.insert(type_name.clone(), id);
                     id
                 }
             };
             // rosbag2's channel metadata: the offered QoS, so a player offers it again, and the
             // type hash (empty, as rosbag2 leaves it, for a schema that does not parse).
-            let qos = qos::offered_yaml(topic);
+            // Humble's rosbag2 knows no type hashes.
+            let qos = qos::offered_yaml(topic, self.distro);
             let type_hash = crate::interface::type_hash::rihs01_of(&type_name, &schema).unwrap_or_default();
             let mut metadata = Vec::new();
             if !qos.is_empty() {
                 metadata.push(("offered_qos_profiles".to_string(), qos));
             }
-            metadata.push(("topic_type_hash".to_string(), type_hash.clone()));
-            let id = self.writer.add_channel_with(schema_id, topic, "cdr", metadata);
+            if self.distro == RosDistro::Jazzy {
+                metadata.push(("topic_type_hash".to_string(), type_hash.clone()));
+            }
+            let id = self.writer.add_channel_with(schema_id, topic, "cdr", metadata).map_err(|e| self.io(&e))?;
             self.channels.insert(topic.to_string(), Channel { id, type_name, type_hash, count: 0 });
         }
         let Some(channel) = self.channels.get_mut(topic) else {
@@ -197,13 +236,19 @@ impl BagWriter {
         };
         channel.count += 1;
         self.sequence += 1;
-        self.writer.write_message(channel.id, self.sequence, t_ns, t_ns, data);
+        let id = channel.id;
+        self.writer.write_message(id, self.sequence, t_ns, t_ns, data).map_err(|e| self.io(&e))?;
         self.first.get_or_insert(t_ns);
         self.last = self.last.max(t_ns);
         if self.writer.pending_bytes() > AUTO_CHECKPOINT_BYTES {
             self.checkpoint()?;
         }
         Ok(())
+    }
+
+    /// An I/O error of the MCAP file.
+    fn io(&self, e: &dyn std::fmt::Display) -> BagError {
+        BagError::Io { path: self.dir.join(&self.names.data), message: e.to_string() }
     }
 
     /// Bytes written since the last checkpoint (held in memory until then).
@@ -220,52 +265,62 @@ impl BagWriter {
         self.write_metadata()
     }
 
-    /// The last checkpoint, synced to the storage device.
+    /// The `rosbag2` metadata record (what `metadata.yaml` holds, as rosbag2 writes it into
+    /// the MCAP file when a bag closes), then the last checkpoint, synced to the device.
     pub fn finish(mut self) -> Result<PathBuf, BagError> {
+        let info = serde_yaml::to_string(&self.info()).map_err(|e| BagError::Encode(e.to_string()))?;
+        self.writer.write_metadata("rosbag2", &[("serialized_metadata".to_string(), info)]).map_err(|e| self.io(&e))?;
         self.checkpoint()?;
         let path = self.dir.join(&self.names.data);
         self.writer.sync().map_err(|e| BagError::Io { path, message: e.to_string() })?;
         Ok(self.dir.clone())
     }
 
-    fn write_metadata(&self) -> Result<(), BagError> {
+    fn info(&self) -> Info {
         let start = self.first.unwrap_or(0);
         let duration = self.last.saturating_sub(start);
         let count: u64 = self.channels.values().map(|c| c.count).sum();
-        let meta = Metadata {
-            rosbag2_bagfile_information: Info {
-                version: 9,
-                storage_identifier: "mcap".into(),
-                duration: Nanoseconds { nanoseconds: duration },
-                starting_time: SinceEpoch { nanoseconds_since_epoch: start },
-                message_count: count,
-                topics_with_message_count: self
-                    .channels
-                    .iter()
-                    .map(|(name, c)| TopicCount {
-                        topic_metadata: TopicMetadata {
-                            name: name.clone(),
-                            r#type: c.type_name.clone(),
-                            serialization_format: "cdr".into(),
-                            offered_qos_profiles: qos::offered(name),
-                            type_description_hash: c.type_hash.clone(),
+        let jazzy = self.distro == RosDistro::Jazzy;
+        Info {
+            version: if jazzy { 9 } else { 5 },
+            storage_identifier: "mcap".into(),
+            duration: Nanoseconds { nanoseconds: duration },
+            starting_time: SinceEpoch { nanoseconds_since_epoch: start },
+            message_count: count,
+            topics_with_message_count: self
+                .channels
+                .iter()
+                .map(|(name, c)| TopicCount {
+                    topic_metadata: TopicMetadata {
+                        name: name.clone(),
+                        r#type: c.type_name.clone(),
+                        serialization_format: "cdr".into(),
+                        offered_qos_profiles: if jazzy {
+                            OfferedQos::Profiles(qos::offered(name))
+                        } else {
+                            OfferedQos::Text(qos::offered_yaml(name, RosDistro::Humble))
                         },
-                        message_count: c.count,
-                    })
-                    .collect(),
-                compression_format: String::new(),
-                compression_mode: String::new(),
-                relative_file_paths: vec![self.file.clone()],
-                files: vec![FileInfo {
-                    path: self.file.clone(),
-                    starting_time: SinceEpoch { nanoseconds_since_epoch: start },
-                    duration: Nanoseconds { nanoseconds: duration },
-                    message_count: count,
-                }],
-                custom_data: self.custom_data.clone(),
-                ros_distro: "jazzy".into(),
-            },
-        };
+                        type_description_hash: jazzy.then(|| c.type_hash.clone()),
+                    },
+                    message_count: c.count,
+                })
+                .collect(),
+            compression_format: String::new(),
+            compression_mode: String::new(),
+            relative_file_paths: vec![self.file.clone()],
+            files: vec![FileInfo {
+                path: self.file.clone(),
+                starting_time: SinceEpoch { nanoseconds_since_epoch: start },
+                duration: Nanoseconds { nanoseconds: duration },
+                message_count: count,
+            }],
+            custom_data: self.custom_data.clone(),
+            ros_distro: self.distro.name().into(),
+        }
+    }
+
+    fn write_metadata(&self) -> Result<(), BagError> {
+        let meta = Metadata { rosbag2_bagfile_information: self.info() };
         let text = serde_yaml::to_string(&meta).map_err(|e| BagError::Encode(e.to_string()))?;
         let path = self.dir.join(&self.names.metadata);
         // Write aside and rename, so that a kill never leaves half a metadata.yaml.
@@ -318,8 +373,17 @@ struct TopicMetadata {
     name: String,
     r#type: String,
     serialization_format: String,
-    offered_qos_profiles: Vec<qos::QosProfile>,
-    type_description_hash: String,
+    offered_qos_profiles: OfferedQos,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    type_description_hash: Option<String>,
+}
+
+/// Jazzy's list of profiles, or the YAML text older rosbag2 releases keep there.
+#[derive(Serialize)]
+#[serde(untagged)]
+enum OfferedQos {
+    Profiles(Vec<qos::QosProfile>),
+    Text(String),
 }
 
 #[derive(Serialize)]

@@ -104,7 +104,19 @@ fn channel_info(channel: &mcap::Channel) -> ChannelInfo {
 pub fn messages_of(bytes: &[u8], path: &Path) -> Result<FileMessages, BagError> {
     let corrupt = |damage| BagError::Corrupt { path: path.to_path_buf(), damage };
     let findings = super::integrity::check(bytes).map_err(corrupt)?;
-    let readable = findings.truncated_at.map_or(bytes, |at| &bytes[..at as usize]);
+    // A file cut inside a chunk: the complete records of that chunk's readable part follow
+    // the complete records before it, so a cut loses no more than a cut unchunked file.
+    let recovered;
+    let readable = match findings.truncated_at {
+        None => bytes,
+        Some(at) => match super::integrity::cut_chunk_records(bytes, at as usize) {
+            Some(records) => {
+                recovered = [&bytes[..at as usize], &records].concat();
+                &recovered
+            }
+            None => &bytes[..at as usize],
+        },
+    };
     let mut out =
         FileMessages { messages: Vec::new(), truncated_at: findings.truncated_at, complete: findings.has_footer };
     let mut channels: BTreeMap<u16, Arc<ChannelInfo>> = BTreeMap::new();

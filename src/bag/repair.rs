@@ -35,6 +35,7 @@ struct Listed {
     file: String,
     counted: Option<u64>,
     custom: BTreeMap<String, String>,
+    distro: super::RosDistro,
 }
 
 /// The bag's metadata, or (when `metadata.yaml` is missing) the single MCAP file of `dir`.
@@ -54,7 +55,9 @@ fn listed(dir: &Path) -> Result<Option<Listed>, BagError> {
         .as_mapping()
         .map(|m| m.iter().filter_map(|(k, v)| Some((k.as_str()?.to_string(), v.as_str()?.to_string()))).collect())
         .unwrap_or_default();
-    Ok(Some(Listed { file: file.clone(), counted: info["message_count"].as_u64(), custom }))
+    // Metadata version 5 is what Humble's rosbag2 reads (and what `ros_distro: humble` writes).
+    let distro = if info["version"].as_u64() == Some(5) { super::RosDistro::Humble } else { super::RosDistro::Jazzy };
+    Ok(Some(Listed { file: file.clone(), counted: info["message_count"].as_u64(), custom, distro }))
 }
 
 /// The one `.mcap` file of a directory without metadata.
@@ -109,6 +112,7 @@ pub fn repair(dir: &Path) -> Result<RepairReport, BagError> {
         Some(l) => l.custom.clone(),
         None => rebuilt_custom_data(kept, &file)?,
     };
+    let distro = listed.as_ref().map_or(super::RosDistro::Jazzy, |l| l.distro);
     let names = BagNames {
         listed: file.clone(),
         data: format!("{file}.repairing"),
@@ -122,7 +126,8 @@ pub fn repair(dir: &Path) -> Result<RepairReport, BagError> {
             return Err(io(&kept_as, &"exists already (an earlier repair?): move it away first"));
         }
     }
-    let mut bag = BagWriter::create_at(dir, names, custom)?;
+    let options = super::BagOptions { distro, ..super::BagOptions::default() };
+    let mut bag = BagWriter::create_at(dir, names, custom, options)?;
     for m in kept {
         bag.write_serialized(m.topic(), (&m.channel.type_name, &m.channel.schema), m.log_time, &m.data)?;
     }

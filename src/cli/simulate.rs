@@ -46,6 +46,13 @@ pub struct Args {
     /// to compare bags byte for byte.
     #[arg(long, requires = "bag", value_parser = parse_bag_start)]
     bag_start: Option<f64>,
+    /// Compression of the bag's MCAP chunks.
+    #[arg(long, requires = "bag", value_enum, default_value = "none")]
+    bag_compression: BagCompression,
+    /// The ROS 2 release whose rosbag2 reads the bag: humble (metadata version 5, QoS with
+    /// enum numbers) or jazzy (version 9, with type hashes).
+    #[arg(long, requires = "bag", default_value = "jazzy")]
+    ros_distro: interactive_inference::bag::RosDistro,
     /// Clear what an earlier run wrote into --out (and --bag) first; without it, a non-empty
     /// directory is refused.
     #[arg(long)]
@@ -71,7 +78,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let elapsed = start.elapsed();
     if let Some(dir) = &a.bag {
         let custom = Provenance::of(&cfg).bag_custom_data(None).context("config to YAML")?;
-        let mut bag = interactive_inference::bag::BagWriter::create(dir, custom)?;
+        let options =
+            interactive_inference::bag::BagOptions { layout: a.bag_compression.layout(), distro: a.ros_distro };
+        let mut bag = interactive_inference::bag::BagWriter::create_with(dir, custom, options)?;
         let start_ns = match a.bag_start {
             Some(s) => (s * 1e9) as u64,
             None => std::time::SystemTime::now()
@@ -105,6 +114,25 @@ const STEPS_BYTES: u64 = 30_000;
 const RECORD_BYTES: u64 = 50_000;
 
 /// Refuses a batch whose outputs would not fit in half the available memory.
+/// `--bag-compression`.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum BagCompression {
+    /// Chunks stored as they are (rosbag2's default).
+    None,
+    /// zstd-compressed chunks.
+    Zstd,
+}
+
+impl BagCompression {
+    fn layout(self) -> interactive_inference::bag::Layout {
+        use interactive_inference::bag::{Compression, Layout};
+        match self {
+            Self::None => Layout::Chunked(Compression::None),
+            Self::Zstd => Layout::Chunked(Compression::Zstd),
+        }
+    }
+}
+
 /// `--bag-start`: Unix seconds from 0 to year 2500 (a bag's times are u64 nanoseconds).
 fn parse_bag_start(text: &str) -> Result<f64, String> {
     text.parse::<f64>()

@@ -207,6 +207,9 @@ pub struct RecorderParams {
     pub discovery_timeout: Duration,
     /// A resumed session's record: its trials are not played again, so not waited for.
     pub resume_from: Option<PathBuf>,
+    /// How the bag is written: `ros_distro` (humble or jazzy) and `bag_compression` (none or
+    /// zstd).
+    pub bag: crate::bag::BagOptions,
 }
 
 /// The live view node's parameters: where its Foxglove WebSocket server listens.
@@ -282,14 +285,35 @@ impl NodeParams for AgentParams {
 }
 
 impl NodeParams for RecorderParams {
-    const NAMES: &'static [&'static str] = &["out", "discovery_timeout", "resume_from"];
+    const NAMES: &'static [&'static str] =
+        &["out", "discovery_timeout", "resume_from", "ros_distro", "bag_compression"];
     fn take(tree: &mut ParamTree) -> Result<Self, ConfigError> {
         Ok(Self {
             out: take_path(tree, "out")?.ok_or_else(|| missing(tree, "out", "the bag directory"))?,
             discovery_timeout: take_seconds(tree, "discovery_timeout", 30.0, Positive::Strictly)?,
             resume_from: take_path(tree, "resume_from")?,
+            bag: take_bag_options(tree)?,
         })
     }
+}
+
+/// `ros_distro` (default jazzy) and `bag_compression` (default none) of a bag writer.
+fn take_bag_options(tree: &mut ParamTree) -> Result<crate::bag::BagOptions, ConfigError> {
+    use crate::bag::{Compression, Layout};
+    let mut options = crate::bag::BagOptions::default();
+    if let Some((v, origin)) = tree.take("ros_distro") {
+        options.distro = text(&v)
+            .and_then(|d| d.parse().ok())
+            .ok_or_else(|| invalid(origin, "ros_distro", &v, "expected humble or jazzy"))?;
+    }
+    if let Some((v, origin)) = tree.take("bag_compression") {
+        options.layout = match text(&v) {
+            Some("none") => Layout::Chunked(Compression::None),
+            Some("zstd") => Layout::Chunked(Compression::Zstd),
+            _ => return Err(invalid(origin, "bag_compression", &v, "expected none or zstd")),
+        };
+    }
+    Ok(options)
 }
 
 fn text(v: &Value) -> Option<&str> {

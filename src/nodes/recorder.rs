@@ -89,7 +89,7 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         .collect::<Result<_, NodeError>>()?;
     let io = |e: &dyn std::fmt::Display| NodeError::Io(e.to_string());
     let custom = Provenance::of(&cfg.experiment).bag_custom_data(Some("recorded over DDS")).map_err(|e| io(&e))?;
-    let mut bag = BagWriter::create(&params.out, custom).map_err(|e| io(&e))?;
+    let mut bag = BagWriter::create_with(&params.out, custom, params.bag).map_err(|e| io(&e))?;
     bag.checkpoint().map_err(|e| io(&e))?;
     // SIGINT (Ctrl-C) and SIGTERM end the recording cleanly, with nothing received lost.
     let mut signals = Signals::new([Signal::Int, Signal::Term]).map_err(|e| io(&e))?;

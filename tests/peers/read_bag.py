@@ -85,6 +85,27 @@ def with_mcap(bag, stream=False):
     return out
 
 
+def with_mcap_in_time_order(bag):
+    """The summary's chunk indexes, read in log-time order (what a player does), and what the
+    file says about itself: chunks, message indexes, the rosbag2 metadata record."""
+    out = empty()
+    mcap_file = next(Path(bag).glob("*.mcap"))
+    with open(mcap_file, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        last = 0
+        for _schema, channel, message, msg in reader.iter_decoded_messages(log_time_order=True):
+            if message.log_time < last:
+                raise ValueError(f"log time went back: {message.log_time} after {last}")
+            last = message.log_time
+            summarize(channel.topic, msg, out)
+        summary = reader.get_summary()
+        out["chunks"] = summary.statistics.chunk_count
+        out["chunk_indexes"] = len(summary.chunk_indexes)
+        out["indexed_channels"] = sorted({c for ci in summary.chunk_indexes for c in ci.message_index_offsets})
+        out["metadata"] = {m.name: m.metadata for m in reader.iter_metadata()}
+    return out
+
+
 def guarded(read, *args):
     try:
         return read(*args)
@@ -98,6 +119,7 @@ def main():
         "rosbags": guarded(with_rosbags, bag, msg_dir),
         "mcap": guarded(with_mcap, bag),
         "mcap_stream": guarded(with_mcap, bag, True),
+        "mcap_time_order": guarded(with_mcap_in_time_order, bag),
     }))
 
 
