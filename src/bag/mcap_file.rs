@@ -136,9 +136,13 @@ impl McapFile {
             return Ok(());
         }
         let chunk = std::mem::take(&mut self.chunk);
-        let stored = match compression {
-            Compression::None => chunk.records.clone(),
-            Compression::Zstd => zstd::bulk::compress(&chunk.records, 1)?,
+        let compressed;
+        let stored: &[u8] = match compression {
+            Compression::None => &chunk.records,
+            Compression::Zstd => {
+                compressed = zstd::bulk::compress(&chunk.records, 1)?;
+                &compressed
+            }
         };
         let (start_time, end_time) = chunk.bounds.unwrap_or((0, 0));
         let header = ChunkHeader {
@@ -149,13 +153,13 @@ impl McapFile {
             compression: compression.name(),
         };
         let chunk_offset = self.data_position();
-        let mut out = Vec::with_capacity(stored.len() + 128);
-        chunk_record(&header, &stored, &mut out);
-        let chunk_length = out.len() as u64;
+        let begin = self.pending.len();
+        chunk_record(&header, stored, &mut self.pending);
+        let chunk_length = (self.pending.len() - begin) as u64;
         let mut message_index_offsets = BTreeMap::new();
         for (channel, entries) in &chunk.indexes {
-            message_index_offsets.insert(*channel, chunk_offset + out.len() as u64);
-            message_index_record(*channel, entries, &mut out);
+            message_index_offsets.insert(*channel, chunk_offset + (self.pending.len() - begin) as u64);
+            message_index_record(*channel, entries, &mut self.pending);
         }
         self.chunk_indexes.push(ChunkIndexEntry {
             start_time,
@@ -163,13 +167,12 @@ impl McapFile {
             chunk_offset,
             chunk_length,
             message_index_offsets,
-            message_index_length: out.len() as u64 - chunk_length,
+            message_index_length: (self.pending.len() - begin) as u64 - chunk_length,
             compression: compression.name(),
             compressed_size: stored.len() as u64,
             uncompressed_size: chunk.records.len() as u64,
         });
-        self.data_crc.update(&out);
-        self.pending.extend_from_slice(&out);
+        self.data_crc.update(&self.pending[begin..]);
         Ok(())
     }
 
@@ -217,13 +220,19 @@ impl McapFile {
         publish_time: u64,
         data: &[u8],
     ) -> io::Result<()> {
-        let rec = message_record(channel_id, sequence, log_time, publish_time, data);
-        if let Layout::Chunked(_) = self.layout {
-            let offset = self.chunk.records.len() as u64;
-            self.chunk.indexes.entry(channel_id).or_default().push((log_time, offset));
-            self.chunk.bounds = Some(widen(self.chunk.bounds, log_time));
+        match self.layout {
+            Layout::Chunked(_) => {
+                let offset = self.chunk.records.len() as u64;
+                self.chunk.indexes.entry(channel_id).or_default().push((log_time, offset));
+                self.chunk.bounds = Some(widen(self.chunk.bounds, log_time));
+                message_record(channel_id, sequence, log_time, publish_time, data, &mut self.chunk.records);
+            }
+            Layout::Unchunked => {
+                let mut rec = Vec::with_capacity(data.len() + 31);
+                message_record(channel_id, sequence, log_time, publish_time, data, &mut rec);
+                self.append_direct(&rec)?;
+            }
         }
-        self.append_record(&rec)?;
         *self.counts.entry(channel_id).or_insert(0) += 1;
         self.bounds = Some(widen(self.bounds, log_time));
         Ok(())

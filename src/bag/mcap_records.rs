@@ -107,16 +107,22 @@ pub(super) fn channel_record(c: &ChannelEntry, out: &mut Vec<u8>) {
         .emit(op::CHANNEL, out);
 }
 
-pub(super) fn message_record(channel_id: u16, sequence: u32, log_time: u64, publish_time: u64, data: &[u8]) -> Vec<u8> {
-    let mut rec = Vec::with_capacity(data.len() + 40);
-    Record::default()
-        .u16(channel_id)
-        .u32(sequence)
-        .u64(log_time)
-        .u64(publish_time)
-        .bytes(data)
-        .emit(op::MESSAGE, &mut rec);
-    rec
+/// Appends a message record to `out` (no intermediate buffer: this runs once per message).
+pub(super) fn message_record(
+    channel_id: u16,
+    sequence: u32,
+    log_time: u64,
+    publish_time: u64,
+    data: &[u8],
+    out: &mut Vec<u8>,
+) {
+    out.push(op::MESSAGE);
+    out.extend_from_slice(&((2 + 4 + 8 + 8 + data.len()) as u64).to_le_bytes());
+    out.extend_from_slice(&channel_id.to_le_bytes());
+    out.extend_from_slice(&sequence.to_le_bytes());
+    out.extend_from_slice(&log_time.to_le_bytes());
+    out.extend_from_slice(&publish_time.to_le_bytes());
+    out.extend_from_slice(data);
 }
 
 pub(super) fn metadata_record(name: &str, entries: &[(String, String)], out: &mut Vec<u8>) {
@@ -133,15 +139,19 @@ pub(super) struct ChunkHeader<'a> {
 }
 
 pub(super) fn chunk_record(h: &ChunkHeader<'_>, records: &[u8], out: &mut Vec<u8>) {
-    Record::default()
-        .u64(h.start_time)
-        .u64(h.end_time)
-        .u64(h.uncompressed_size)
-        .u32(h.uncompressed_crc)
-        .prefixed(h.compression.as_bytes())
-        .u64(records.len() as u64)
-        .bytes(records)
-        .emit(op::CHUNK, out);
+    // Written field by field: a chunk holds megabytes, which a `Record` would copy twice.
+    let header_len = 8 + 8 + 8 + 4 + 4 + h.compression.len() + 8;
+    out.reserve(9 + header_len + records.len());
+    out.push(op::CHUNK);
+    out.extend_from_slice(&((header_len + records.len()) as u64).to_le_bytes());
+    out.extend_from_slice(&h.start_time.to_le_bytes());
+    out.extend_from_slice(&h.end_time.to_le_bytes());
+    out.extend_from_slice(&h.uncompressed_size.to_le_bytes());
+    out.extend_from_slice(&h.uncompressed_crc.to_le_bytes());
+    out.extend_from_slice(&(h.compression.len() as u32).to_le_bytes());
+    out.extend_from_slice(h.compression.as_bytes());
+    out.extend_from_slice(&(records.len() as u64).to_le_bytes());
+    out.extend_from_slice(records);
 }
 
 /// A message index: (log time, offset in the chunk's uncompressed records) per message.
