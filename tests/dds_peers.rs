@@ -117,7 +117,8 @@ fn world_states_that_are_not_the_worlds_leave_the_run_unchanged() {
     let domain = 76;
     let out = std::env::temp_dir().join(format!("ii-peers-forge-{}", std::process::id()));
     // The forger starts first; during the first trial it sees (the world is paced) it publishes
-    // states for the next two trials: malformed ones and one well-formed trial start.
+    // states for the next two trials: malformed ones and well-formed trial starts. The seats
+    // follow the world they heard first and refuse the rest (decision 0024).
     let mut all = Killer(vec![peer(domain, &["forge", "--timeout", "60"])]);
     std::thread::sleep(Duration::from_millis(1000));
     let common = [p("runs:=1"), p("trials:=6")];
@@ -127,7 +128,7 @@ fn world_states_that_are_not_the_worlds_leave_the_run_unchanged() {
     all.0.push(rust_node(env!("CARGO_BIN_EXE_world_node"), domain, &world));
     let said = finish(&mut all.0[0], Duration::from_secs(60));
     let v: serde_json::Value = serde_json::from_str(said.trim()).expect("forger JSON");
-    assert_eq!(v["sent"], 4, "the forger saw no world state: {v}");
+    assert_eq!(v["sent"], 6, "the forger saw no world state: {v}");
     let seen_trial = v["seen"][1].as_u64().unwrap_or(99);
     assert!(seen_trial <= 4, "the forgeries were meant to land before the last trials: {v}");
     for c in all.0.iter_mut().skip(1) {

@@ -69,9 +69,9 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
         let mut last_heard = Instant::now() + params.discovery_timeout;
         while !agent.is_done() {
             match next_seat_input(&states, &outcomes, &session).await {
-                Next::Input(input) => {
+                Next::Input(input, from) => {
                     last_heard = Instant::now();
-                    for reply in agent.on_input(input)? {
+                    for reply in agent.on_input_from(input, from)? {
                         publish(&reply, (&actions, &diagnostics), &ids)?;
                     }
                 }
@@ -91,8 +91,9 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                 }
             }
         }
-        if rejected > 0 {
-            log::warn!("{seat}: rejected {rejected} malformed world messages");
+        if rejected > 0 || agent.foreign() > 0 {
+            let foreign = agent.foreign();
+            log::warn!("{seat}: rejected {rejected} malformed world messages and {foreign} from another participant than the world it follows");
         }
         // The last actions and diagnostics must reach the world and recorders (or be repaired).
         super::linger_for_delivery().await;

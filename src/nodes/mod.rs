@@ -19,11 +19,11 @@ use crate::interface::boundary::Session;
 use crate::interface::std_types::TypeName;
 use crate::interface::topics::{TopicQos, Typed};
 use crate::interface::{TrialOutcome, WorldState};
-use crate::protocol::{SeatInput, StepState, TrialEnd};
+use crate::protocol::{SeatInput, StepState, TrialEnd, WorldSource};
 use crate::ros_args::RosArgs;
 use ros2_client::qos::{Durability, History, WhenFull};
-use ros2_client::Subscription;
 use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile};
+use ros2_client::{MessageInfo, Subscription};
 use std::time::Duration;
 
 /// rclpy's default QoS: reliable, volatile, keep-last 10.
@@ -191,28 +191,29 @@ pub async fn wait_until(timeout: std::time::Duration, mut ready: impl FnMut() ->
 
 /// What a seat received next.
 pub enum Next {
-    /// A checked state or outcome.
-    Input(SeatInput),
+    /// A checked state or outcome, and the participant that sent it.
+    Input(SeatInput, WorldSource),
     /// Nothing for a second.
     Idle,
     /// A malformed or unreadable message, and why.
     Rejected(String),
 }
 
-/// The next checked state or outcome for a seat (the agent's, a replayed participant's).
+/// The next checked state or outcome for a seat (the agent's, a replayed participant's), with
+/// the participant that sent it: seats follow one world (decision 0024).
 pub async fn next_seat_input(
     states: &Subscription<WorldState>,
     outcomes: &Subscription<TrialOutcome>,
     session: &Session<'_>,
 ) -> Next {
     enum Got {
-        State(WorldState),
-        Outcome(TrialOutcome),
+        State(WorldState, MessageInfo),
+        Outcome(TrialOutcome, MessageInfo),
         Idle,
     }
     let got = smol::future::or(
-        smol::future::or(async { states.async_take().await.map(|(m, _)| Got::State(m)) }, async {
-            outcomes.async_take().await.map(|(m, _)| Got::Outcome(m))
+        smol::future::or(async { states.async_take().await.map(|(m, i)| Got::State(m, i)) }, async {
+            outcomes.async_take().await.map(|(m, i)| Got::Outcome(m, i))
         }),
         async {
             smol::Timer::after(Duration::from_secs(1)).await;
@@ -221,17 +222,25 @@ pub async fn next_seat_input(
     )
     .await;
     match got {
-        Ok(Got::State(m)) => match StepState::try_from((&m, session)) {
-            Ok(s) => Next::Input(SeatInput::State(s)),
+        Ok(Got::State(m, info)) => match StepState::try_from((&m, session)) {
+            Ok(s) => Next::Input(SeatInput::State(s), participant_of(&info)),
             Err(e) => Next::Rejected(format!("world state: {e}")),
         },
-        Ok(Got::Outcome(m)) => match TrialEnd::try_from((&m, session)) {
-            Ok(e) => Next::Input(SeatInput::End(e)),
+        Ok(Got::Outcome(m, info)) => match TrialEnd::try_from((&m, session)) {
+            Ok(e) => Next::Input(SeatInput::End(e), participant_of(&info)),
             Err(e) => Next::Rejected(format!("outcome: {e}")),
         },
         Ok(Got::Idle) => Next::Idle,
         Err(e) => Next::Rejected(format!("unreadable message: {e:?}")),
     }
+}
+
+/// The DDS participant of a writer: the GUID prefix its writers share.
+pub fn participant_of(info: &MessageInfo) -> WorldSource {
+    let guid = info.publisher_gid().to_bytes16();
+    let mut prefix = [0; 12];
+    prefix.copy_from_slice(&guid[..12]);
+    WorldSource(prefix)
 }
 
 /// Nanoseconds since the Unix epoch, for stamps.

@@ -83,9 +83,9 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
                     rejected += 1;
                     log_rejection(rejected, &why);
                 }
-                Wake::Dds(Dds::Seat(Next::Input(input))) => {
+                Wake::Dds(Dds::Seat(Next::Input(input, from))) => {
                     last_heard = Instant::now();
-                    person.on_input(input);
+                    person.on_input_from(input, from);
                 }
                 Wake::Dds(Dds::Seat(Next::Idle)) => {
                     let thinking = person.view().phase == Phase::YourMove;
@@ -118,8 +118,9 @@ pub fn run(args: &RosArgs) -> Result<(), NodeError> {
             server.show(view(&person.view(), true, &exp));
         }
         log::info!(
-            "{seat}: session over ({} page messages rejected)",
-            server.rejected.load(std::sync::atomic::Ordering::Relaxed)
+            "{seat}: session over ({} page messages rejected, {} world messages from another participant than the world it follows)",
+            server.rejected.load(std::sync::atomic::Ordering::Relaxed),
+            person.foreign()
         );
         super::linger_for_delivery().await;
         Ok(())

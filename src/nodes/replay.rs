@@ -342,7 +342,7 @@ fn play_seat(
         let mut rejected = 0usize;
         while !protocol.is_done() {
             let input = match super::next_seat_input(&states, &outcomes, &session).await {
-                super::Next::Input(input) => input,
+                super::Next::Input(input, from) => (input, from),
                 super::Next::Idle if states.get_publisher_count(&node) == 0 => {
                     let total = live.runs * live.trials;
                     return Err(NodeError::Timeout(format!(
@@ -357,12 +357,13 @@ fn play_seat(
                     continue;
                 }
             };
-            if let SeatInput::End(e) = &input {
+            let followed = protocol.world().is_none_or(|w| w == input.1);
+            if let (SeatInput::End(e), true) = (&input.0, followed) {
                 if ended.insert(e.key) {
                     log::info!("{}: {} after {} steps", e.key, e.result.name(), e.steps);
                 }
             }
-            for turn in protocol.push(input) {
+            for turn in protocol.push_from(input.0, input.1) {
                 if let SeatTurn::Answer(state) = turn {
                     let (action, recorded) = script.answer(&state);
                     actions.publish(boundary::action(&action, now_stamp())).map_err(|e| io(&format!("{e:?}")))?;
@@ -372,6 +373,9 @@ fn play_seat(
             }
         }
         report.outcomes = ended.len();
+        if protocol.foreign > 0 {
+            log::warn!("refused {} world messages from another participant than the world followed", protocol.foreign);
+        }
         super::linger_for_delivery().await;
         Ok(report)
     }))

@@ -34,6 +34,9 @@ const OWN: &str = env!("CARGO_CRATE_NAME");
 const BENIGN_ERRORS: [&str; 3] =
     ["get_subscription_count: Publisher", "get_publisher_count: Subscriber", "Cannot notify spin task to stop"];
 
+/// The name of ros2-client's span around a /rosout write.
+const ROSOUT_SPAN: &str = "rosout_raw";
+
 fn level_filter(n: usize) -> log::LevelFilter {
     [
         log::LevelFilter::Off,
@@ -62,10 +65,17 @@ impl RosoutLogger {
     }
 
     fn benign(record: &log::Record<'_>) -> bool {
-        record.level() == log::Level::Error && record.target() == "ros2_client::node" && {
-            let text = record.args().to_string();
-            BENIGN_ERRORS.iter().any(|b| text.starts_with(b))
-        }
+        record.level() == log::Level::Error
+            && match record.target() {
+                "ros2_client::node" => {
+                    let text = record.args().to_string();
+                    BENIGN_ERRORS.iter().any(|b| text.starts_with(b))
+                }
+                // ros2-client opens an ERROR-level `tracing` span around each /rosout write;
+                // tracing's `log` bridge prints the span itself as an ERROR record.
+                "tracing::span" => record.args().to_string().starts_with(ROSOUT_SPAN),
+                _ => false,
+            }
     }
 }
 
@@ -181,6 +191,20 @@ mod tests {
     fn logger_names_are_dotted_as_rcl_makes_them() {
         assert_eq!(logger_name("/lab/maze_world"), "lab.maze_world");
         assert_eq!(logger_name("/maze_world"), "maze_world");
+    }
+
+    #[test]
+    fn the_rosout_span_and_known_messages_are_not_errors_but_other_records_are() {
+        let benign = |target: &str, text: &str| {
+            RosoutLogger::benign(
+                &log::Record::builder().level(log::Level::Error).target(target).args(format_args!("{text}")).build(),
+            )
+        };
+        assert!(benign("tracing::span", "rosout_raw;"));
+        assert!(benign("ros2_client::node", "Cannot notify spin task to stop"));
+        assert!(!benign("tracing::span", "other_span;"));
+        assert!(!benign("ros2_client::node", "rosout_raw;"));
+        assert!(!benign(OWN, "rosout_raw;"));
     }
 
     #[test]

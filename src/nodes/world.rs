@@ -5,7 +5,9 @@
 //! columns from the agents' diagnostics), `outcomes.csv` and `timing.txt` to `out` when given;
 //! on SIGINT or SIGTERM it stops, writes the trials completed so far and exits 0.
 
-use super::{log_rejection, make_node, matched_both_ways, now_stamp, publisher, subscription, wait_until};
+use super::{
+    log_rejection, make_node, matched_both_ways, now_stamp, participant_of, publisher, subscription, wait_until,
+};
 use crate::analysis::{outcome_line, Diagnostics, PlayedTrial, OUTCOMES_HEADER};
 use crate::config::{ExperimentConfig, NodeConfig, WorldParams};
 use crate::dyad::{Experiment, SeededDraws, Stream};
@@ -138,15 +140,7 @@ const ROW_GRACE: Duration = Duration::from_secs(5);
 struct ActionTally {
     all: usize,
     not_owner: usize,
-    answered_by: std::collections::HashMap<(StepKey, Seat), [u8; 12]>,
-}
-
-/// The DDS participant of a writer: the GUID prefix its writers share.
-fn participant_of(info: &ros2_client::MessageInfo) -> [u8; 12] {
-    let guid = info.publisher_gid().to_bytes16();
-    let mut prefix = [0; 12];
-    prefix.copy_from_slice(&guid[..12]);
-    prefix
+    answered_by: std::collections::HashMap<(StepKey, Seat), crate::protocol::WorldSource>,
 }
 
 /// What a session of the world played and measured.

@@ -7,7 +7,7 @@
 //! state, the exchange resample, the action, the next private states (decision 0002).
 
 use super::messages::{SeatAction, StepState, TrialEnd, TrialKey};
-use super::seat_protocol::{SeatInput, SeatProtocol, SeatTurn};
+use super::seat_protocol::{SeatInput, SeatProtocol, SeatTurn, WorldSource};
 use crate::dyad::agent_runtime::{AgentRuntime, PartnerView};
 use crate::dyad::agent_session::{is_rebuild_trial, AgentSession};
 use crate::dyad::{AgentTrial, DrawSource, Experiment, StepRecord};
@@ -105,8 +105,18 @@ impl<'e, D: DrawSource> AgentSeat<'e, D> {
 
     /// Takes a checked state or outcome and returns what the agent did.
     pub fn on_input(&mut self, input: SeatInput) -> Result<Vec<AgentReply>, SimError> {
+        self.on_input_from(input, WorldSource::LOCAL)
+    }
+
+    /// Inputs refused because another participant than the followed world sent them.
+    pub fn foreign(&self) -> usize {
+        self.protocol.foreign
+    }
+
+    /// [`AgentSeat::on_input`] for an input sent by `from` (the seat follows one world).
+    pub fn on_input_from(&mut self, input: SeatInput, from: WorldSource) -> Result<Vec<AgentReply>, SimError> {
         let mut replies = Vec::new();
-        for turn in self.protocol.push(input) {
+        for turn in self.protocol.push_from(input, from) {
             match turn {
                 SeatTurn::Begin(key) => self.begin(key)?,
                 SeatTurn::Answer(state) => replies.push(self.answer(&state)?),

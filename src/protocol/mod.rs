@@ -28,5 +28,5 @@ pub use offline::run_trials;
 pub use participant::{MoveRefusal, ParticipantSeat, Phase, SeatView};
 pub use practice::{practice_experiment, PracticeSession, PRACTICE_SEED_OFFSET};
 pub use resume::{fast_forward, EndedTrial, Prelude, Resumed};
-pub use seat_protocol::{SeatInput, SeatProtocol, SeatTurn, MAX_PENDING};
+pub use seat_protocol::{SeatInput, SeatProtocol, SeatTurn, WorldSource, MAX_PENDING};
 pub use world_machine::{Rejection, WorldMachine, WorldOutput};

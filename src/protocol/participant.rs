@@ -8,7 +8,7 @@
 //! step (decision 0019).
 
 use super::messages::{SeatAction, StepKey, StepState, TrialEnd, TrialKey};
-use super::seat_protocol::{SeatInput, SeatProtocol, SeatTurn};
+use super::seat_protocol::{SeatInput, SeatProtocol, SeatTurn, WorldSource};
 use crate::maze::{Cell, Move, Seat};
 
 /// Where the person is, as the page's `data-phase` names it.
@@ -87,7 +87,7 @@ pub struct ParticipantSeat {
     last_end: Option<TrialEnd>,
     practice: bool,
     /// Inputs that came while a trial's result is shown, until [`ParticipantSeat::release`].
-    held: Vec<SeatInput>,
+    held: Vec<(SeatInput, WorldSource)>,
     /// Turns that followed a trial's end in the same input, until the release.
     held_turns: Vec<SeatTurn>,
 }
@@ -153,11 +153,22 @@ impl ParticipantSeat {
     /// held until [`ParticipantSeat::release`], so that the person sees the result before the
     /// next trial begins.
     pub fn on_input(&mut self, input: SeatInput) {
+        self.on_input_from(input, WorldSource::LOCAL);
+    }
+
+    /// [`ParticipantSeat::on_input`] for an input sent by `from` (the seat follows one world).
+    pub fn on_input_from(&mut self, input: SeatInput, from: WorldSource) {
         if self.phase == Phase::TrialOver {
-            self.held.push(input);
+            self.held.push((input, from));
             return;
         }
-        self.take(input);
+        let turns = self.protocol.push_from(input, from);
+        self.play(turns);
+    }
+
+    /// Inputs refused because another participant than the followed world sent them.
+    pub fn foreign(&self) -> usize {
+        self.protocol.foreign
     }
 
     /// The result was shown long enough: the held inputs go on.
@@ -171,14 +182,9 @@ impl ParticipantSeat {
         self.phase = Phase::Waiting;
         let turns = std::mem::take(&mut self.held_turns);
         self.play(turns);
-        for input in std::mem::take(&mut self.held) {
-            self.on_input(input);
+        for (input, from) in std::mem::take(&mut self.held) {
+            self.on_input_from(input, from);
         }
-    }
-
-    fn take(&mut self, input: SeatInput) {
-        let turns = self.protocol.push(input);
-        self.play(turns);
     }
 
     /// Plays turns in order; after a trial's end (while not reading) the rest wait for

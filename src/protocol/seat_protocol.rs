@@ -9,9 +9,31 @@
 //! played or seen the end of a trial, only the next one can begin. A seat that has seen
 //! nothing yet begins with the session's first trial, or, when it joined late or came back
 //! after a crash, with the trial after the first end it sees.
+//!
+//! Anyone on the domain can write the world's topics. A seat follows one world: the sender of
+//! the first input that moved it (its first trial's start, or the first end a late seat
+//! sees). Inputs from any other sender are refused and counted, also those that were waiting
+//! for their turn, so a well-formed state forged for the very trial that comes next is not
+//! taken once the seat has heard its world (decision 0024).
 
 use super::messages::{StepState, TrialEnd, TrialKey};
 use std::collections::VecDeque;
+
+/// Who sent a seat's input: the DDS participant (its GUID prefix), or [`WorldSource::LOCAL`]
+/// for drivers that hold the world themselves (offline runs, practice, fast-forward).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct WorldSource(pub [u8; 12]);
+
+impl WorldSource {
+    /// The world in the same process.
+    pub const LOCAL: WorldSource = WorldSource([0; 12]);
+}
+
+impl std::fmt::Display for WorldSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.iter().try_for_each(|b| write!(f, "{b:02x}"))
+    }
+}
 
 /// A checked message for a seat.
 #[derive(Debug, Clone, PartialEq)]
@@ -56,9 +78,13 @@ pub struct SeatProtocol {
     last_ended: Option<TrialKey>,
     /// The trial being played and the last step answered.
     current: Option<(TrialKey, u32)>,
-    pending: VecDeque<SeatInput>,
+    pending: VecDeque<(SeatInput, WorldSource)>,
+    /// The world this seat follows, once an input from it moved the seat.
+    world: Option<WorldSource>,
     /// Inputs dropped as stale, duplicate or out of order.
     pub ignored: usize,
+    /// Inputs refused because another sender than the followed world sent them.
+    pub foreign: usize,
 }
 
 /// What an input means for the seat where it is.
@@ -88,7 +114,9 @@ impl SeatProtocol {
             last_ended: None,
             current: None,
             pending: VecDeque::new(),
+            world: None,
             ignored: 0,
+            foreign: 0,
         }
     }
 
@@ -108,15 +136,30 @@ impl SeatProtocol {
         self.last_ended == Some(TrialKey::new(self.last_run, self.trials))
     }
 
-    /// Takes one input and returns the turns it (and any input it unblocks) gives.
+    /// The world this seat follows, once one moved it.
+    pub fn world(&self) -> Option<WorldSource> {
+        self.world
+    }
+
+    /// Takes one input from the world in the same process (see [`SeatProtocol::push_from`]).
     pub fn push(&mut self, input: SeatInput) -> Vec<SeatTurn> {
+        self.push_from(input, WorldSource::LOCAL)
+    }
+
+    /// Takes one input sent by `from` and returns the turns it (and any input it unblocks)
+    /// gives.
+    pub fn push_from(&mut self, input: SeatInput, from: WorldSource) -> Vec<SeatTurn> {
+        if self.is_foreign(from) {
+            self.foreign += 1;
+            return Vec::new();
+        }
         match self.classify(&input) {
             Class::Later => {
                 if self.pending.len() >= MAX_PENDING {
                     self.pending.pop_front();
                     self.ignored += 1;
                 }
-                self.pending.push_back(input);
+                self.pending.push_back((input, from));
                 Vec::new()
             }
             Class::Stale => {
@@ -124,10 +167,17 @@ impl SeatProtocol {
                 Vec::new()
             }
             class => {
+                self.world = Some(from);
                 let mut turns = self.apply(class, input);
                 // What was waiting may be next now; repeat until nothing moves.
-                while let Some(i) = self.pending.iter().position(|p| self.classify(p) != Class::Later) {
-                    let Some(p) = self.pending.remove(i) else { break };
+                while let Some(i) =
+                    self.pending.iter().position(|(p, f)| self.is_foreign(*f) || self.classify(p) != Class::Later)
+                {
+                    let Some((p, f)) = self.pending.remove(i) else { break };
+                    if self.is_foreign(f) {
+                        self.foreign += 1;
+                        continue;
+                    }
                     match self.classify(&p) {
                         Class::Stale => self.ignored += 1,
                         class => turns.extend(self.apply(class, p)),
@@ -136,6 +186,10 @@ impl SeatProtocol {
                 turns
             }
         }
+    }
+
+    fn is_foreign(&self, from: WorldSource) -> bool {
+        self.world.is_some_and(|w| w != from)
     }
 
     /// The trial that may begin next: the one after the last that ended, or the session's first
@@ -299,6 +353,38 @@ mod tests {
         assert!(back.push(state(1, 2, 1)).is_empty());
         assert!(back.push(end(1, 2)).is_empty());
         assert_eq!(kinds(&back.push(state(1, 3, 1))), ["begin 1/3", "answer 1/3/1"]);
+    }
+
+    #[test]
+    fn a_seat_follows_the_world_that_moved_it_and_refuses_every_other_sender() {
+        let (world, forger) = (WorldSource([1; 12]), WorldSource([2; 12]));
+        let mut p = SeatProtocol::new((1, 1), 3);
+        // Before the world's first state: the forger's start of trial 2 waits, its start of
+        // trial 1 would be taken (a seat that heard nobody cannot tell), so it sends none.
+        assert!(p.push_from(state(1, 2, 1), forger).is_empty());
+        assert_eq!(p.world(), None);
+        assert_eq!(kinds(&p.push_from(state(1, 1, 1), world)), ["begin 1/1", "answer 1/1/1"]);
+        assert_eq!(p.world(), Some(world));
+        // The forger's next step and end of the current trial are refused.
+        assert!(p.push_from(state(1, 1, 2), forger).is_empty());
+        assert!(p.push_from(end(1, 1), forger).is_empty());
+        assert_eq!(kinds(&p.push_from(state(1, 1, 2), world)), ["answer 1/1/2"]);
+        // The forged start of trial 2 that was waiting went when the world was heard, so trial
+        // 2 begins with the world's own start.
+        assert_eq!(kinds(&p.push_from(end(1, 1), world)), ["end 1/1"]);
+        assert_eq!(p.foreign, 3);
+        assert_eq!(kinds(&p.push_from(state(1, 2, 1), world)), ["begin 1/2", "answer 1/2/1"]);
+    }
+
+    #[test]
+    fn a_late_seat_follows_the_sender_of_the_first_end_it_sees() {
+        let (world, forger) = (WorldSource([1; 12]), WorldSource([2; 12]));
+        let mut p = SeatProtocol::new((1, 1), 5);
+        assert!(p.push_from(end(1, 2), world).is_empty());
+        assert_eq!(p.world(), Some(world));
+        assert!(p.push_from(state(1, 3, 1), forger).is_empty());
+        assert_eq!(kinds(&p.push_from(state(1, 3, 1), world)), ["begin 1/3", "answer 1/3/1"]);
+        assert_eq!(p.foreign, 1);
     }
 
     #[test]

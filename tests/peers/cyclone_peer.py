@@ -428,7 +428,10 @@ def garbage(dp, args):
 def forge(dp, args):
     """Waits for a world state (of trial k), then publishes world states that are not the
     world's: malformed ones for trials k+1 and k+2 (a cell outside the maze, moves at step 1, a
-    third seat) and one well-formed start of trial k+2, as a confused or hostile peer could.
+    third seat) and well-formed states: trial k+1's first two steps (other cells, other moves) and trial k+2's
+    start, as a confused or hostile peer could. A seat that took states from anyone would play
+    trial k+1's first steps on the forged states: they reach it while trial k is played and
+    wait for their turn.
     Prints the trial it saw and how many it sent."""
     reader = DataReader(dp, Topic(dp, "rt/world/state", WorldState, qos=qos()), qos=qos())
     writer = DataWriter(dp, Topic(dp, "rt/world/state", WorldState, qos=qos()), qos=qos())
@@ -446,6 +449,8 @@ def forge(dp, args):
         WorldState(stamp=Time(0, 0), run=run, trial=k + 1, step=1, cells=[19, 3], observed_cells=[19, 3], last_moves=[1, 1]),
         WorldState(stamp=Time(0, 0), run=run, trial=k + 1, step=2, cells=[19, 3, 7], observed_cells=[19, 3, 7], last_moves=[1, 1, 1]),
         WorldState(stamp=Time(0, 0), run=run, trial=k + 2, step=1, cells=[19, 3], observed_cells=[19, 3], last_moves=[0, 0]),
+        WorldState(stamp=Time(0, 0), run=run, trial=k + 1, step=1, cells=[18, 4], observed_cells=[18, 4], last_moves=[0, 0]),
+        WorldState(stamp=Time(0, 0), run=run, trial=k + 1, step=2, cells=[18, 4], observed_cells=[18, 4], last_moves=[1, 1]),
     ]
     for f in forged:
         writer.write(f)
