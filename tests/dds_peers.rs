@@ -140,6 +140,47 @@ fn world_states_that_are_not_the_worlds_leave_the_run_unchanged() {
     assert_eq!(std::fs::read_to_string(out.join("trials.csv")).unwrap(), offline, "the forged states changed the run");
 }
 
+#[test]
+fn every_endpoint_announces_its_type_hash_in_user_data_as_rmw_does() {
+    use interactive_inference::interface::type_hash::rihs01_of;
+    use interactive_inference::interface::Topic;
+    use interactive_inference::maze::Seat;
+    start_isolated_check();
+    let domain = 171;
+    let out = std::env::temp_dir().join(format!("ii-peers-hash-{}", std::process::id()));
+    let mut all = Killer(vec![peer(domain, &["endpoints", "--timeout", "8"])]);
+    let common = [p("runs:=1"), p("trials:=2")];
+    spawn_agents(&mut all, domain, &common);
+    let mut world = common.to_vec();
+    world.extend([format!("out:={}", out.display()), p("step_period:=0.2")]);
+    all.0.push(rust_node(env!("CARGO_BIN_EXE_world_node"), domain, &world));
+    let said = finish(&mut all.0[0], Duration::from_secs(30));
+    for c in all.0.iter_mut().skip(1) {
+        finish(c, Duration::from_secs(30));
+    }
+    let v: serde_json::Value = serde_json::from_str(said.trim()).expect("peer JSON");
+    let endpoints = v["endpoints"].as_array().expect("endpoints");
+    for topic in Topic::all(&Seat::BOTH) {
+        let expected = format!("typehash={};", rihs01_of(&topic.ros_type(), &topic.schema()).unwrap());
+        let on_topic: Vec<_> = endpoints.iter().filter(|e| e["topic"] == format!("rt/{}", topic.name())).collect();
+        assert!(on_topic.iter().any(|e| e["kind"] == "writer"), "no writer of {} seen: {v}", topic.name());
+        for e in on_topic {
+            assert_eq!(e["user_data"], expected.as_str(), "{e}");
+        }
+    }
+    // Readers too: the agents read the states, the world reads the actions.
+    for (topic, readers) in [("rt/world/state", 2), ("rt/agents/action", 1)] {
+        let seen = endpoints.iter().filter(|e| e["topic"] == topic && e["kind"] == "reader").count();
+        assert!(seen >= readers, "{seen} readers of {topic}: {v}");
+    }
+    // std_msgs/String, as ROS 2 publishes its hash.
+    let parameters = endpoints.iter().find(|e| e["topic"] == "rt/world/parameters").unwrap();
+    assert_eq!(
+        parameters["user_data"],
+        "typehash=RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18;"
+    );
+}
+
 /// Stops `child` for `pause` (SIGSTOP, then SIGCONT).
 fn pause(child: &Child, pause: Duration) {
     let pid = child.id().to_string();

@@ -1,11 +1,13 @@
 //! `replay BAG` over DDS (issue 4 item 3): a recorded leader's actions, replayed as the white
 //! seat against a live grey agent, reproduce the recorded session; against a new kind of grey
 //! agent they still drive every trial to an outcome; a republished bag re-recorded is the same
-//! bag, at the recorded pace. Isolated namespace only, each test on its own domain.
+//! bag, at the recorded pace; another tool's bag is republished without any experiment, a type
+//! this package does not know passed through as recorded. Isolated namespace only, each test on
+//! its own domain.
 
 mod common;
 
-use common::dds::{analyze_bag, assert_isolated, finish, node, read_bag, root, wait_for, Killer};
+use common::dds::{analyze_bag, assert_isolated, finish, node, peer, python, read_bag, root, wait_for, Killer};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
@@ -259,4 +261,33 @@ fn a_replay_at_full_speed_loses_nothing_to_matched_readers_twenty_times_in_a_row
         finish(&mut nodes.0[0], Duration::from_secs(60));
         assert_eq!(read(&again)["rosbags"]["counts"], expected, "round {round} lost messages");
     }
+}
+
+#[test]
+fn another_tools_bag_is_republished_without_the_experiment_and_unknown_types_pass_through() {
+    use interactive_inference::interface::type_hash::rihs01_of;
+    assert_isolated();
+    let dir = scratch("foreign");
+    std::fs::create_dir_all(&dir).unwrap();
+    let bag = dir.join("foreign.mcap");
+    let made = Command::new(python()).arg(root().join("tests/peers/foreign_bag.py")).arg(&bag).arg("5").status();
+    assert!(made.unwrap().success());
+    let domain = 172;
+    let mut all = Killer(vec![peer(domain, &["listen", "--trials", "5", "--timeout", "30"])]);
+    all.0.push(replay(domain, &bag, &["--speed", "max", "--readers", "1"]));
+    finish(&mut all.0[1], Duration::from_secs(60));
+    let said = finish(&mut all.0[0], Duration::from_secs(30));
+    let v: serde_json::Value = serde_json::from_str(said.trim()).expect("listener JSON");
+    let chatter: Vec<String> = (0..5).map(|i| format!("hello {i}")).collect();
+    assert_eq!(v["got"]["chatter"], serde_json::json!(chatter), "{v}");
+    let odd: Vec<serde_json::Value> =
+        (0..5).map(|i| serde_json::json!([i, f64::from(i) / 4.0, format!("odd {i}")])).collect();
+    assert_eq!(v["got"]["odd"], serde_json::json!(odd), "{v}");
+    // Each type's hash from its recorded schema (std_msgs/String as ROS 2 publishes it).
+    assert_eq!(
+        v["user_data"]["rt/chatter"],
+        "typehash=RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18;"
+    );
+    let odd_hash = rihs01_of("my_pkg/msg/Odd", "int32 a\nfloat64 b\nstring c\n").unwrap();
+    assert_eq!(v["user_data"]["rt/odd"], format!("typehash={odd_hash};").as_str());
 }

@@ -142,8 +142,9 @@ pub fn messages_of(bytes: &[u8], path: &Path) -> Result<FileMessages, BagError> 
 
 /// A bag's experiment and messages.
 pub struct RecordedBag {
-    /// The experiment, from `custom_data.config` of `metadata.yaml`.
-    pub experiment: Experiment,
+    /// The experiment, from `custom_data.config` of `metadata.yaml` or the recorded
+    /// `/world/parameters`; for another tool's bag, why it cannot be known.
+    pub experiment: Result<Experiment, BagError>,
     /// Every complete message, in file order (which is recording order).
     pub messages: Vec<RawMessage>,
     /// Where a file stopped making sense (the partial tail of a killed writer): the file and
@@ -206,17 +207,19 @@ pub fn read_messages(dir: &Path) -> Result<RecordedBag, BagError> {
         }
     }
     let raw = match info["custom_data"]["config"].as_str() {
-        Some(text) => serde_yaml::from_str(text).map_err(|e| io(&meta_path, &format!("custom_data.config: {e}")))?,
+        Some(text) => serde_yaml::from_str(text).map_err(|e| io(&meta_path, &format!("custom_data.config: {e}"))),
         // A bag recorded by other tools (`ros2 bag record`) has no custom_data: the world's
         // latched parameters, if recorded, say what ran.
-        None => config_from_parameters(&messages).ok_or_else(|| {
-            io(
-                &meta_path,
-                &"no custom_data.config and no readable /world/parameters message: the experiment cannot be known",
-            )
-        })??,
+        None => config_from_parameters(&messages)
+            .ok_or_else(|| {
+                io(
+                    &meta_path,
+                    &"no custom_data.config and no readable /world/parameters message: the experiment cannot be known",
+                )
+            })
+            .and_then(|raw| raw),
     };
-    let experiment = config::validate_file(&meta_path, &raw).map_err(|e| io(&meta_path, &e))?;
+    let experiment = raw.and_then(|raw| config::validate_file(&meta_path, &raw).map_err(|e| io(&meta_path, &e)));
     Ok(RecordedBag { experiment, messages, truncated })
 }
 
@@ -224,10 +227,11 @@ pub fn read_messages(dir: &Path) -> Result<RecordedBag, BagError> {
 /// comes from the world's latched `/world/parameters` message in it.
 fn read_bare_mcap(path: &Path) -> Result<RecordedBag, BagError> {
     let read = read_file(path)?;
-    let raw = config_from_parameters(&read.messages).ok_or_else(|| {
-        io(path, &"a bare .mcap without a readable /world/parameters message: the experiment cannot be known")
-    })??;
-    let experiment = config::validate_file(path, &raw).map_err(|e| io(path, &e))?;
+    let experiment = config_from_parameters(&read.messages)
+        .ok_or_else(|| {
+            io(path, &"a bare .mcap without a readable /world/parameters message: the experiment cannot be known")
+        })
+        .and_then(|raw| raw.and_then(|raw| config::validate_file(path, &raw).map_err(|e| io(path, &e))));
     Ok(RecordedBag {
         experiment,
         messages: read.messages,
@@ -252,6 +256,7 @@ pub(super) fn config_from_parameters(messages: &[RawMessage]) -> Option<Result<c
 /// the world's messages checked against each other.
 pub fn read_bag(dir: &Path) -> Result<BagContents, BagError> {
     let RecordedBag { experiment, messages, truncated } = read_messages(dir)?;
+    let experiment = experiment?;
     let session = Session::of(&experiment);
     let mut diags = Diagnostics::new(&experiment);
     let mut track = TrialTrack::new(&experiment.maze.grid);

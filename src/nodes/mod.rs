@@ -6,6 +6,7 @@ pub mod agent;
 pub mod live_view;
 pub mod participant;
 pub mod participant_web;
+pub mod passthrough;
 pub mod prelude;
 pub mod recorder;
 pub mod replay;
@@ -16,7 +17,7 @@ pub mod world;
 
 use crate::error::NodeError;
 use crate::interface::boundary::Session;
-use crate::interface::std_types::TypeName;
+use crate::interface::schema::MessageSchema;
 use crate::interface::topics::{TopicQos, Typed};
 use crate::interface::{TrialOutcome, WorldState};
 use crate::protocol::{SeatInput, StepState, TrialEnd, WorldSource};
@@ -83,18 +84,43 @@ pub fn spin(executor: &smol::Executor<'_>, node: &mut Node, args: &RosArgs) -> R
 }
 
 /// The DDS topic for message type `T` at `topic` (remapped, relative to the namespace).
-pub fn dds_topic<T: TypeName>(
+pub fn dds_topic<T: MessageSchema>(
     node: &Node,
     args: &RosArgs,
     topic: &str,
+    qos: &QosProfile,
+) -> Result<rustdds::Topic, NodeError> {
+    let type_name = MessageTypeName::new(T::PACKAGE, T::NAME);
+    let hash = crate::interface::type_hash::rihs01_of(&T::ros_type(), &T::schema())
+        .map_err(|e| NodeError::Setup(format!("the type hash of {}: {e}", T::ros_type())))?;
+    announce_type_hash(&type_name, &hash);
+    dds_topic_of_type(node, args, topic, type_name, qos)
+}
+
+/// [`dds_topic`] for a type known only by its name (a recorded type passed through).
+pub fn dds_topic_of_type(
+    node: &Node,
+    args: &RosArgs,
+    topic: &str,
+    type_name: MessageTypeName,
     qos: &QosProfile,
 ) -> Result<rustdds::Topic, NodeError> {
     let fq = node.fully_qualified_name();
     let base = fq.rsplit('/').next().unwrap_or_default();
     let target = args.resolve(topic, node.namespace(), base);
     let name = Name::parse(&target).map_err(|e| NodeError::Setup(format!("topic {target}: {e:?}")))?;
-    node.create_topic(&name, MessageTypeName::new(T::PACKAGE, T::NAME), qos)
-        .map_err(|e| NodeError::Setup(format!("topic {target}: {e}")))
+    node.create_topic(&name, type_name, qos).map_err(|e| NodeError::Setup(format!("topic {target}: {e}")))
+}
+
+/// The USER_DATA of every endpoint of `type_name` from now on: `typehash=RIHS01_<hex>;`, as rmw
+/// puts it from ROS 2 Iron on (REP 2016), so that Iron and later see the hash and can check it.
+pub fn announce_type_hash(type_name: &MessageTypeName, hash: &str) {
+    rustdds::set_type_user_data(&type_name.dds_msg_type(), user_data_of_hash(hash));
+}
+
+/// rmw's USER_DATA text for a type hash.
+pub fn user_data_of_hash(hash: &str) -> Vec<u8> {
+    format!("typehash={hash};").into_bytes()
 }
 
 /// How long a participant stays after its last publication, and how long readers wait for
@@ -119,7 +145,7 @@ pub fn offered_qos(qos: TopicQos) -> QosProfile {
 }
 
 /// A publisher on `topic` (remapped, relative to the namespace).
-pub fn publisher<T: TypeName + serde::Serialize>(
+pub fn publisher<T: MessageSchema>(
     node: &mut Node,
     args: &RosArgs,
     topic: Typed<T>,
@@ -155,7 +181,7 @@ const REANNOUNCE_INTERVAL: std::time::Duration = std::time::Duration::from_secs(
 
 /// A subscription to `topic` (remapped, relative to the namespace). Our readers of volatile
 /// topics keep a deep history ([`reader_qos`]).
-pub fn subscription<T: TypeName + serde::de::DeserializeOwned + 'static>(
+pub fn subscription<T: MessageSchema + serde::de::DeserializeOwned + 'static>(
     node: &mut Node,
     args: &RosArgs,
     topic: Typed<T>,

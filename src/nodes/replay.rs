@@ -6,6 +6,7 @@
 //!   node answers each `WorldState` with the recorded action of the same run, trial and step
 //!   (a wait where none was recorded), so a recorded partner plays against new agents.
 
+use super::passthrough::{self, RawCdr};
 use super::{dds_topic, default_qos, latched_qos, make_node, now_stamp, publisher, subscription, wait_until};
 use crate::bag::read::{read_messages, RawMessage};
 use crate::bag::seat_script::SeatScript;
@@ -14,7 +15,6 @@ use crate::dyad::Experiment;
 use crate::error::NodeError;
 use crate::interface::boundary::{self, Session};
 use crate::interface::decode;
-use crate::interface::std_types::TypeName;
 use crate::interface::topics::{self, Topic};
 use crate::maze::Seat;
 use crate::protocol::{SeatInput, SeatProtocol, SeatTurn};
@@ -110,7 +110,8 @@ pub fn run(opts: &ReplayOptions, args: &RosArgs) -> Result<ReplayReport, NodeErr
     }
     match opts.seat {
         Some(seat) => {
-            let script = SeatScript::from_messages(&bag.messages, seat, &Session::of(&bag.experiment));
+            let exp = bag.experiment.map_err(|e| NodeError::Setup(format!("--seat {seat}: {e}")))?;
+            let script = SeatScript::from_messages(&bag.messages, seat, &Session::of(&exp));
             if script.is_empty() {
                 return Err(NodeError::Setup(format!(
                     "--seat {seat}: {} holds no actions of that seat",
@@ -129,15 +130,35 @@ pub fn run(opts: &ReplayOptions, args: &RosArgs) -> Result<ReplayReport, NodeErr
                     script.corrected
                 );
             }
-            play_seat(&script, &bag.experiment, opts, args)
+            play_seat(&script, &exp, opts, args)
         }
-        None => republish(&select(&bag.messages, &opts.topics, &opts.bag)?, &bag.experiment, opts, args),
+        None => {
+            // Another tool's bag: its topics pass through without the experiment.
+            if let Err(e) = &bag.experiment {
+                log::info!("{e}; republishing without it");
+            }
+            let exp = bag.experiment.as_ref().ok();
+            republish(&select(&bag.messages, &opts.topics, &opts.bag)?, exp, opts, args)
+        }
     }
 }
 
 /// How long a replay waits, once its writers see the readers it was asked to wait for, for those
 /// readers to see its writers.
 pub const MATCH_SETTLE: Duration = Duration::from_millis(500);
+
+/// A recorded type this package does not know, passed through as bytes.
+struct Passed(ros2_client::Publisher<RawCdr>);
+
+impl Republish for Passed {
+    fn send(&self, data: &[u8]) -> Result<(), String> {
+        let payload = passthrough::payload(data)?;
+        self.0.publish(RawCdr(payload.to_vec())).map_err(|e| format!("{e:?}"))
+    }
+    fn readers(&self, node: &Node) -> usize {
+        self.0.get_subscription_count(node).min(rustdds::acknowledging_readers(self.0.guid()))
+    }
+}
 
 /// A publisher that takes recorded CDR bytes.
 trait Republish {
@@ -161,7 +182,7 @@ impl<T: Serialize + DeserializeOwned + std::fmt::Debug> Republish for Typed<T> {
 
 /// A publisher of `topic`'s type on the recorded name, with the topic's durability and a deep
 /// writer history, so a fast replay cannot drop a sample before it is acknowledged.
-fn typed<T: TypeName + Serialize + DeserializeOwned + std::fmt::Debug + 'static>(
+fn typed<T: crate::interface::schema::MessageSchema + DeserializeOwned + std::fmt::Debug + 'static>(
     node: &mut Node,
     args: &RosArgs,
     name: &str,
@@ -188,14 +209,23 @@ fn publisher_for(
     seats: &[Seat],
 ) -> Result<Option<Box<dyn Republish>>, NodeError> {
     let Some(topic) = registry_topic(m.topic(), &m.channel.type_name, seats) else {
-        return Ok(None);
+        return Ok(match passthrough::publisher(node, args, &m.channel)? {
+            Ok(p) => {
+                log::info!("{}: type {} passed through as recorded", m.topic(), m.channel.type_name);
+                Some(Box::new(Passed(p)))
+            }
+            Err(why) => {
+                log::warn!("{}: not replayed: {why}", m.topic());
+                None
+            }
+        });
     };
     with_message_type!(topic, T => typed::<T>(node, args, m.topic(), topic).map(Some))
 }
 
 fn republish(
     messages: &[&RawMessage],
-    exp: &Experiment,
+    exp: Option<&Experiment>,
     opts: &ReplayOptions,
     args: &RosArgs,
 ) -> Result<ReplayReport, NodeError> {
@@ -203,11 +233,8 @@ fn republish(
     let mut publishers: std::collections::BTreeMap<String, Option<Box<dyn Republish>>> = Default::default();
     for m in messages {
         if !publishers.contains_key(m.topic()) {
-            let p = publisher_for(&mut node, args, m, exp.seats())?;
-            if p.is_none() {
-                log::warn!("{}: type {:?} is not one this package knows; not replayed", m.topic(), m.channel.type_name);
-            }
-            publishers.insert(m.topic().to_string(), p);
+            let seats = exp.map_or(&Seat::BOTH[..], Experiment::seats);
+            publishers.insert(m.topic().to_string(), publisher_for(&mut node, args, m, seats)?);
         }
     }
     let executor = smol::Executor::new();

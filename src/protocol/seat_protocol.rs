@@ -25,7 +25,8 @@ use std::collections::VecDeque;
 pub struct WorldSource(pub [u8; 12]);
 
 impl WorldSource {
-    /// The world in the same process.
+    /// The world in the same process. It pins nothing, so a seat fast-forwarded locally
+    /// (decision 0020) still follows the remote world it hears first.
     pub const LOCAL: WorldSource = WorldSource([0; 12]);
 }
 
@@ -167,7 +168,11 @@ impl SeatProtocol {
                 Vec::new()
             }
             class => {
-                self.world = Some(from);
+                // What a driver replays itself (a resumed seat's fast-forward) pins nothing:
+                // the seat then follows the first remote world it hears.
+                if from != WorldSource::LOCAL {
+                    self.world = Some(from);
+                }
                 let mut turns = self.apply(class, input);
                 // What was waiting may be next now; repeat until nothing moves.
                 while let Some(i) =
@@ -374,6 +379,18 @@ mod tests {
         assert_eq!(kinds(&p.push_from(end(1, 1), world)), ["end 1/1"]);
         assert_eq!(p.foreign, 3);
         assert_eq!(kinds(&p.push_from(state(1, 2, 1), world)), ["begin 1/2", "answer 1/2/1"]);
+    }
+
+    #[test]
+    fn a_seat_fast_forwarded_locally_follows_the_first_remote_world() {
+        let (world, forger) = (WorldSource([1; 12]), WorldSource([2; 12]));
+        let mut p = SeatProtocol::new((1, 1), 3);
+        p.push(state(1, 1, 1));
+        assert_eq!(kinds(&p.push(end(1, 1))), ["end 1/1"]);
+        assert_eq!(p.world(), None);
+        assert_eq!(kinds(&p.push_from(state(1, 2, 1), world)), ["begin 1/2", "answer 1/2/1"]);
+        assert!(p.push_from(state(1, 2, 2), forger).is_empty());
+        assert_eq!(p.world(), Some(world));
     }
 
     #[test]

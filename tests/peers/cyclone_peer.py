@@ -475,9 +475,68 @@ def impostor(dp, args):
     print(json.dumps({"sent": sent}))
 
 
+@dataclass
+@annotate.final
+class Odd(IdlStruct, typename="my_pkg::msg::dds_::Odd_"):
+    """A type this package does not know (tests/peers/foreign_bag.py writes it)."""
+    a: int32
+    b: float64
+    c: str
+
+
+def listen(dp, args):
+    """Reads /chatter (std_msgs/String) and /odd (my_pkg/Odd) until --trials messages of each
+    came or --timeout passed, and prints what came and the writers' USER_DATA."""
+    from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsPublication, DcpsEndpoint
+
+    readers = {name: DataReader(dp, Topic(dp, "rt/" + name, t, qos=qos()), qos=qos(depth=10000))
+               for name, t in [("chatter", StdString), ("odd", Odd)]}
+    publications = BuiltinDataReader(dp, BuiltinTopicDcpsPublication)
+    got = {"chatter": [], "odd": []}
+    user_data = {}
+    deadline = time.time() + args.timeout
+    while time.time() < deadline and min(len(v) for v in got.values()) < args.trials:
+        for name, reader in readers.items():
+            for m in reader.take(N=100):
+                if name == "chatter" and isinstance(m, StdString):
+                    got[name].append(m.data)
+                elif name == "odd" and isinstance(m, Odd):
+                    got[name].append([m.a, m.b, m.c])
+        for e in publications.take(N=100):
+            if isinstance(e, DcpsEndpoint) and e.topic_name in ("rt/chatter", "rt/odd"):
+                ud = e.qos[Policy.Userdata]
+                user_data[e.topic_name] = bytes(ud.data).decode() if ud is not None else ""
+        time.sleep(0.005)
+    print(json.dumps({"got": got, "user_data": user_data}))
+
+
+def endpoints(dp, args):
+    """Reads the DDS built-in publication and subscription topics for --timeout seconds and
+    prints every endpoint seen on a ROS topic (`rt/...`): its kind, topic, type and USER_DATA
+    (where ROS 2 from Iron on puts `typehash=RIHS01_...;`)."""
+    from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsPublication, BuiltinTopicDcpsSubscription, DcpsEndpoint
+
+    readers = {"writer": BuiltinDataReader(dp, BuiltinTopicDcpsPublication),
+               "reader": BuiltinDataReader(dp, BuiltinTopicDcpsSubscription)}
+    seen = {}
+    deadline = time.time() + args.timeout
+    while time.time() < deadline:
+        for kind, reader in readers.items():
+            for e in reader.take(N=100):
+                if isinstance(e, DcpsEndpoint) and (e.topic_name or "").startswith("rt/"):
+                    try:
+                        ud = e.qos[Policy.Userdata]
+                        user_data = bytes(ud.data).decode("utf-8", "replace") if ud is not None else ""
+                    except KeyError:
+                        user_data = ""
+                    seen[str(e.key)] = {"kind": kind, "topic": e.topic_name, "type": e.type_name, "user_data": user_data}
+        time.sleep(0.02)
+    print(json.dumps({"endpoints": list(seen.values())}))
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("mode", choices=["observe", "seat", "garbage", "forge", "impostor", "teleop"])
+    ap.add_argument("mode", choices=["observe", "seat", "garbage", "forge", "impostor", "teleop", "endpoints", "listen"])
     ap.add_argument("--via", choices=["twist", "joy"], default="twist")
     ap.add_argument("--trials", type=int, default=0)
     ap.add_argument("--seat", default="white")
@@ -489,7 +548,7 @@ def main():
     args = ap.parse_args()
     dp = DomainParticipant(int(os.environ.get("PEER_DOMAIN", "0")))
     {"observe": observe, "seat": seat, "garbage": garbage, "forge": forge, "impostor": impostor,
-     "teleop": teleop}[args.mode](dp, args)
+     "teleop": teleop, "endpoints": endpoints, "listen": listen}[args.mode](dp, args)
     sys.stdout.flush()
 
 
