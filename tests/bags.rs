@@ -29,6 +29,38 @@ fn simulate_with_bag_as(out: &std::path::Path, extra: &[&str]) {
     assert!(status.success());
 }
 
+/// lz4-compressed chunks (`--bag-compression lz4`): rosbags and the Python mcap reader in time
+/// order decode them as the plain bag, and `analyze` gives the run's trials.
+#[test]
+fn a_bag_with_lz4_chunks_reads_like_the_plain_one() {
+    let out = std::env::temp_dir().join(format!("ii-bag-lz4-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    simulate_with_bag_as(&out, &["--bag-compression", "lz4"]);
+    let bag = out.join("bag");
+    let mcap = std::fs::read(bag.join("bag_0.mcap")).unwrap();
+    let summary = mcap::Summary::read(&mcap).unwrap().unwrap();
+    assert!(!summary.chunk_indexes.is_empty() && summary.chunk_indexes.iter().all(|c| c.compression == "lz4"));
+    let read =
+        Command::new(python()).arg(root().join("tests/peers/read_bag.py")).arg(&bag).arg(root().join("msg")).output();
+    let read = read.unwrap();
+    assert!(read.status.success(), "{}", String::from_utf8_lossy(&read.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&read.stdout).expect("reader JSON");
+    assert!(v["rosbags"].get("error").is_none(), "rosbags: {}", v["rosbags"]);
+    assert_eq!(v["rosbags"], v["mcap"]);
+    assert_eq!(v["mcap_time_order"]["counts"], v["rosbags"]["counts"]);
+    let analyzed = Command::new(env!("CARGO_BIN_EXE_interactive_inference"))
+        .args(["analyze"])
+        .arg(&bag)
+        .arg("--out")
+        .arg(out.join("analyzed"))
+        .status()
+        .unwrap();
+    assert!(analyzed.success());
+    let trials = |p: std::path::PathBuf| std::fs::read_to_string(p).unwrap();
+    assert_eq!(trials(out.join("analyzed/trials.csv")), trials(out.join("trials.csv")));
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 /// A bag for Humble's rosbag2, zstd-compressed: metadata version 5 with the QoS as YAML text
 /// of rmw's enum numbers (what Humble's `ros2 bag` parses; Jazzy's reads it too), no type
 /// hashes; rosbags and the Python mcap reader in time order decode it as the Jazzy bag.

@@ -107,8 +107,9 @@ pub fn check(bytes: &[u8]) -> Result<Findings, Damage> {
 }
 
 /// The complete records at the start of a chunk that the file's end cuts off (`at`: where
-/// the chunk record starts): for an uncompressed chunk its bytes up to the cut, for a zstd one
-/// what decompresses from them (zstd gives back whole blocks, up to 128 KiB each); `None` when
+/// the chunk record starts): for an uncompressed chunk its bytes up to the cut, for a zstd or
+/// lz4 one what decompresses from them (whole blocks: up to 128 KiB for zstd, 64 KiB for lz4
+/// frames as written here); `None` when
 /// `at` holds no chunk header. The chunk's CRC covers
 /// the whole chunk, so these records are only checked for framing.
 pub(super) fn cut_chunk_records(bytes: &[u8], at: usize) -> Option<Vec<u8>> {
@@ -125,6 +126,13 @@ pub(super) fn cut_chunk_records(bytes: &[u8], at: usize) -> Option<Vec<u8>> {
             let mut out = Vec::new();
             let mut decoder = zstd::stream::read::Decoder::new(records).ok()?;
             // Reads until the cut ends the frame; what came out before is kept.
+            let _ = std::io::Read::read_to_end(&mut decoder, &mut out);
+            out
+        }
+        b"lz4" => {
+            let mut out = Vec::new();
+            let mut decoder = lz4::Decoder::new(records).ok()?;
+            // The same for an LZ4 frame: whole blocks (64 KiB by default) come back.
             let _ = std::io::Read::read_to_end(&mut decoder, &mut out);
             out
         }
@@ -270,7 +278,7 @@ mod tests {
     #[test]
     fn a_file_cut_inside_a_chunk_keeps_the_chunks_complete_records() {
         use crate::bag::{BagOptions, BagWriter, Compression, Layout};
-        for compression in [Compression::None, Compression::Zstd] {
+        for compression in [Compression::None, Compression::Zstd, Compression::Lz4] {
             let dir = std::env::temp_dir().join(format!("ii-cut-chunk-{compression:?}-{}", std::process::id()));
             let _ = std::fs::remove_dir_all(&dir);
             let options = BagOptions { layout: Layout::Chunked(compression), ..BagOptions::default() };

@@ -29,6 +29,8 @@ pub enum Compression {
     None,
     /// zstd at level 1 (rosbag2's `zstd_fast` preset uses zstd's fastest levels too).
     Zstd,
+    /// LZ4 frames at the default (fastest) level.
+    Lz4,
 }
 
 impl Compression {
@@ -36,6 +38,7 @@ impl Compression {
         match self {
             Compression::None => "",
             Compression::Zstd => "zstd",
+            Compression::Lz4 => "lz4",
         }
     }
 }
@@ -141,6 +144,14 @@ impl McapFile {
             Compression::None => &chunk.records,
             Compression::Zstd => {
                 compressed = zstd::bulk::compress(&chunk.records, 1)?;
+                &compressed
+            }
+            Compression::Lz4 => {
+                let mut encoder = lz4::EncoderBuilder::new().build(Vec::new())?;
+                std::io::Write::write_all(&mut encoder, &chunk.records)?;
+                let (frame, finished) = encoder.finish();
+                finished?;
+                compressed = frame;
                 &compressed
             }
         };

@@ -61,8 +61,12 @@ fn bytes_equal_the_mcap_crate_writer_whatever_the_checkpoints() {
     }
 }
 
-const LAYOUTS: [Layout; 3] =
-    [Layout::Unchunked, Layout::Chunked(Compression::None), Layout::Chunked(Compression::Zstd)];
+const LAYOUTS: [Layout; 4] = [
+    Layout::Unchunked,
+    Layout::Chunked(Compression::None),
+    Layout::Chunked(Compression::Zstd),
+    Layout::Chunked(Compression::Lz4),
+];
 
 #[test]
 fn after_every_checkpoint_the_file_on_disk_is_a_complete_mcap() {

@@ -121,6 +121,8 @@ enum BagCompression {
     None,
     /// zstd-compressed chunks.
     Zstd,
+    /// lz4-compressed chunks (LZ4 frames).
+    Lz4,
 }
 
 impl BagCompression {
@@ -129,6 +131,7 @@ impl BagCompression {
         match self {
             Self::None => Layout::Chunked(Compression::None),
             Self::Zstd => Layout::Chunked(Compression::Zstd),
+            Self::Lz4 => Layout::Chunked(Compression::Lz4),
         }
     }
 }

@@ -207,8 +207,8 @@ pub struct RecorderParams {
     pub discovery_timeout: Duration,
     /// A resumed session's record: its trials are not played again, so not waited for.
     pub resume_from: Option<PathBuf>,
-    /// How the bag is written: `ros_distro` (humble or jazzy) and `bag_compression` (none or
-    /// zstd).
+    /// How the bag is written: `ros_distro` (humble or jazzy) and `bag_compression` (none,
+    /// zstd or lz4).
     pub bag: crate::bag::BagOptions,
 }
 
@@ -310,7 +310,8 @@ fn take_bag_options(tree: &mut ParamTree) -> Result<crate::bag::BagOptions, Conf
         options.layout = match text(&v) {
             Some("none") => Layout::Chunked(Compression::None),
             Some("zstd") => Layout::Chunked(Compression::Zstd),
-            _ => return Err(invalid(origin, "bag_compression", &v, "expected none or zstd")),
+            Some("lz4") => Layout::Chunked(Compression::Lz4),
+            _ => return Err(invalid(origin, "bag_compression", &v, "expected none, zstd or lz4")),
         };
     }
     Ok(options)
