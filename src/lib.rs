@@ -18,6 +18,7 @@
 //! | the lock-step protocol: world and seat machines, the offline driver | [`protocol`], [`batch`] | none (threads only) |
 //! | study sessions: the study file, the condition order (Latin square), blocks and seeds | [`study`] | none |
 //! | analyses: metrics, summaries, first-step analyses, rows from messages | [`analysis`] | none |
+//! | fits of the model to a recorded seat: per-move likelihood (particle filter), estimates, intervals | [`fit`] | none (threads only) |
 //! | ROS 2 interface: messages, CDR, the wire boundary, the topic registry, IDL for DDS peers (no DDS) | [`interface`], [`ros_args`] | none |
 //! | edges: configs and parameters, outputs, golden traces, figures, bags, the CLI binary | [`config`], [`output`], [`trace`], [`plot`], [`bag`] | files |
 //! | ROS 2 nodes over DDS (ros2-client, smol): world, agent, recorder, replay, a person's seat | [`nodes`], `src/bin/` | DDS, HTTP |
@@ -41,6 +42,7 @@
 //! | volatility factor (0.7 cap) | §10 | [`dyad::update_belief`] |
 //! | who draws what (the random streams) | §11.3 | [`dyad::Stream`], [`dyad::SeededDraws`] |
 //! | figures' metrics (success, strategy, KL, beliefs) | §12 | [`analysis::trial_metrics`], [`analysis::summarize`] |
+//! | likelihood of a person's moves, `P(own move)` summed over §7.2(d)'s joint actions | §7.2(d), §8, §10 | [`fit::session_likelihood`], [`fit::fit`] |
 //!
 //! ## Example: the Sim 2 leader's first decision (Fig. S5)
 //!
@@ -81,6 +83,7 @@ pub mod config;
 pub mod dyad;
 pub mod engine;
 pub mod error;
+pub mod fit;
 #[doc(hidden)]
 pub mod fuzzing;
 pub mod interface;

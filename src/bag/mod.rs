@@ -9,6 +9,7 @@ pub(crate) mod offline;
 pub mod qos;
 pub(crate) mod read;
 pub(crate) mod repair;
+pub(crate) mod seat_record;
 pub(crate) mod seat_script;
 mod stream;
 
@@ -17,6 +18,7 @@ pub use read::{
     messages_of, read_bag, read_file, read_messages, BagContents, ChannelInfo, FileMessages, RawMessage, RecordedBag,
 };
 pub use repair::{repair, RepairReport};
+pub use seat_record::seat_record;
 pub use seat_script::SeatScript;
 
 use mcap_file::McapFile;

@@ -18,6 +18,7 @@ macro_rules! outln {
 }
 
 mod analyze;
+mod fit;
 mod plot_cmd;
 mod policy_values;
 mod replay;
@@ -58,6 +59,9 @@ enum Command {
     Plot(plot_cmd::Args),
     /// The per-trial metrics of a bag (as `summarize` computes them for `simulate`).
     Analyze(analyze::Args),
+    /// Fit the model to one seat's recorded moves: the per-move likelihood, estimates with
+    /// 95% profile intervals, AIC and BIC (fit.json, moves.csv).
+    Fit(fit::Args),
     /// Make a damaged bag complete again (lost MCAP summary or footer, lagging metadata),
     /// keeping every complete record; the originals stay as `*.broken`.
     Repair {
@@ -91,6 +95,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::ReplayTrace { file } => replay_trace::run(&file),
         Command::Plot(a) => plot_cmd::run(a),
         Command::Analyze(a) => analyze::run(a),
+        Command::Fit(a) => fit::run(a),
         Command::Replay(a) => replay::run(a),
         Command::Study(a) => study::run(a),
         Command::Repair { bag } => {

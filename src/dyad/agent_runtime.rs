@@ -38,7 +38,7 @@ struct Exchanged {
 }
 
 /// One agent's state within a trial.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct AgentRuntime {
     seat: Seat,
     state: [usize; 3],

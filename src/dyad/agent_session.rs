@@ -82,6 +82,26 @@ impl AgentSession {
         Ok(())
     }
 
+    /// A copy of this session (a fit's particle that is resampled): the model is built again
+    /// from the goal and beliefs it was built from, with this trial's context prior, so the
+    /// copy decides as the original does.
+    pub fn duplicate(&self, exp: &Experiment) -> Result<Self, SimError> {
+        let built = match &self.built {
+            None => None,
+            Some(b) => {
+                let build = exp.agent_build(self.seat, b.goal, &b.build_belief, &self.belief);
+                let mut model = build_agent_model(&exp.maze, &build, &exp.variant)?;
+                model.model.set_ln_prior(
+                    crate::maze::model::factor::CONTEXT,
+                    b.model.model.ln_priors()[crate::maze::model::factor::CONTEXT].clone(),
+                )?;
+                model.priors = b.model.priors.clone();
+                Some(Built { model, goal: b.goal, build_belief: b.build_belief.clone() })
+            }
+        };
+        Ok(Self { seat: self.seat, belief: self.belief.clone(), built, rebuilt: self.rebuilt })
+    }
+
     /// The goal the current model uses.
     pub fn goal(&self) -> Option<Goal> {
         self.built.as_ref().map(|b| b.goal)

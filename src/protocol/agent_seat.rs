@@ -44,7 +44,7 @@ pub enum AgentReply {
 }
 
 /// The trial being played.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 struct Playing {
     key: TrialKey,
     runtime: AgentRuntime,
@@ -86,6 +86,28 @@ impl<'e, D: DrawSource> AgentSeat<'e, D> {
     /// The seat.
     pub fn seat(&self) -> Seat {
         self.seat
+    }
+
+    /// Its draw source.
+    pub fn draws(&self) -> &D {
+        &self.draws
+    }
+
+    /// A copy of this agent where it is, drawing from `draws` from now on (a fit's particle
+    /// that is resampled, `fit::filter`). The copy gets a model built again from what the
+    /// original's was built from, so it decides as the original would with the same draws.
+    pub fn duplicate(&self, draws: D) -> Result<Self, SimError> {
+        Ok(Self {
+            exp: self.exp,
+            seat: self.seat,
+            draws,
+            protocol: self.protocol.clone(),
+            session: self.session.duplicate(self.exp)?,
+            session_run: self.session_run,
+            next_trial: self.next_trial,
+            playing: self.playing.clone(),
+            ws: Workspace::default(),
+        })
     }
 
     /// The session's last trial has ended.

@@ -1,0 +1,46 @@
+//! Fit speed (issue 12): the log-likelihood of one 30-trial session (Sim 2, the white leader)
+//! with 2 particles (the cost per particle) and with the default 64, and one full fit of α with
+//! the defaults (25 grid points). The filter's islands run on threads; each line gives the wall
+//! time and the process's CPU time. Run with `cargo bench --bench fit`.
+
+use interactive_inference::fit::{fit, session_likelihood, simulated_record, FilterSettings, FitParam, FitSpec};
+use interactive_inference::maze::Seat;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+fn cpu_time() -> Duration {
+    // utime + stime of this process, in clock ticks (100 per second on Linux).
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let fields: Vec<&str> = stat.rsplit(')').next().unwrap_or("").split_whitespace().collect();
+    let ticks: u64 = fields.get(11..13).map_or(0, |f| f.iter().filter_map(|v| v.parse::<u64>().ok()).sum());
+    Duration::from_millis(ticks * 10)
+}
+
+fn timed<T>(label: &str, rounds: u32, mut f: impl FnMut() -> T) -> T {
+    let mut out = None;
+    let (wall, cpu) = (Instant::now(), cpu_time());
+    for _ in 0..rounds {
+        out = Some(f());
+    }
+    let w = wall.elapsed() / rounds;
+    let c = (cpu_time() - cpu) / rounds;
+    println!("{label}: {:.1} ms wall, {:.1} ms CPU", w.as_secs_f64() * 1e3, c.as_secs_f64() * 1e3);
+    out.expect("at least one round")
+}
+
+fn main() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("config/sim2_leader_red.yaml");
+    let exp = interactive_inference::config::load(&path).expect("config").experiment;
+    let record = simulated_record(&exp, 1, Seat::White).expect("simulated session");
+    println!("session: {} trials, {} moves of the white leader", record.trials.len(), record.n_moves());
+    let two = FilterSettings { particles: 2, islands: 2, ..FilterSettings::default() };
+    timed("log-likelihood, 2 particles", 20, || session_likelihood(&exp, &record, &two).expect("likelihood"));
+    let ll = timed("log-likelihood, 64 particles (8 islands)", 5, || {
+        session_likelihood(&exp, &record, &FilterSettings::default()).expect("likelihood")
+    });
+    println!("  = {:.3} ± {:.3}, {} resamplings", ll.log_likelihood, ll.std_error, ll.resamplings);
+    let spec = FitSpec { params: vec![FitParam::Alpha], grid_points: 25, settings: FilterSettings::default() };
+    let f = timed("fit of alpha, 25 grid points, 64 particles", 1, || fit(&exp, &record, &spec).expect("fit"));
+    let e = &f.estimates[0];
+    println!("  alpha = {:.2} (95% {:.2} .. {:.2}), {} evaluations", e.estimate, e.ci95.0, e.ci95.1, f.evaluations);
+}

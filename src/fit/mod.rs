@@ -1,0 +1,26 @@
+//! Fitting the model to a recorded seat (issue 12, decision 0025; the equations are in
+//! `docs/fitting.md`). The recorded moves of one seat are treated as the choices of the model
+//! agent of that seat's role that saw exactly what the seat saw: the world's states (its own
+//! and the partner's positions, the partner's moves) and the trials' outcomes.
+//!
+//! - [`record`]: what the seat saw and did ([`SeatRecord`]); the bag layer decodes it.
+//! - [`forced_draws`]: a particle's draws, the own move forced to the recorded one.
+//! - [`filter`]: the per-move likelihood by a particle filter over the agent's private draws.
+//! - [`params`]: the parameters a fit estimates, their scales and ranges.
+//! - [`simulated`]: a seat's record of a simulated session (recovery studies, benchmarks).
+//! - [`estimate`]: maximum likelihood with profile intervals, AIC and BIC.
+//!
+//! Pure: no files, no clock; the filter's islands run on threads.
+
+pub mod estimate;
+pub mod filter;
+pub mod forced_draws;
+pub mod params;
+pub mod record;
+pub mod simulated;
+
+pub use estimate::{fit, Fit, FitSpec, ParamEstimate};
+pub use filter::{session_likelihood, FilterSettings, MoveScore, SessionLikelihood};
+pub use params::{FitParam, Scale};
+pub use record::{RecordedTrial, SeatRecord};
+pub use simulated::simulated_record;
