@@ -62,6 +62,32 @@ fn a_recorded_session_opens_in_both_readers_and_analyze_equals_the_world() {
         world,
         "analyze of the recorded bag differs from the world's trials"
     );
+    // A fit of a live session reads what each seat lived: the distributed run equals the
+    // offline one, so the recorded seat records equal the offline run's; `fit` runs on it.
+    let recorded = interactive_inference::bag::read_messages(&bag).unwrap();
+    let exp = recorded.experiment.unwrap();
+    let session = interactive_inference::interface::boundary::Session::of(&exp);
+    for seat in interactive_inference::maze::Seat::BOTH {
+        let trials = interactive_inference::bag::seat_trials(&recorded.messages, seat, &session);
+        let from_bag = interactive_inference::fit::SeatRecord::new(seat, trials);
+        assert_eq!(from_bag.trials.len(), 6);
+        assert_eq!(from_bag, interactive_inference::fit::simulated_record(&exp, 1, seat).unwrap(), "{seat}");
+    }
+    let fit = std::process::Command::new(env!("CARGO_BIN_EXE_interactive_inference"))
+        .arg("fit")
+        .arg(&bag)
+        .args(["--seat", "grey", "--params", "none", "--particles", "8", "--islands", "2", "--out"])
+        .arg(dir.join("fit"))
+        .status()
+        .unwrap();
+    assert!(fit.success());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("fit/fit.json")).unwrap()).unwrap();
+    assert_eq!(v["n_moves"].as_u64(), Some(steps), "every step of grey is scored");
+    assert!(
+        v["log_likelihood"].as_f64().unwrap() > steps as f64 * 0.2f64.ln(),
+        "the agent fits better than a uniform guess"
+    );
 }
 
 #[test]

@@ -259,10 +259,89 @@ fn a_bags_seat_record_is_what_the_seat_lived() {
     exp.seed = 31;
     let session = interactive_inference::interface::boundary::Session::of(&exp);
     for seat in Seat::BOTH {
-        let from_bag = interactive_inference::bag::seat_record(&bag.messages, seat, &session);
+        let from_bag = SeatRecord::new(seat, interactive_inference::bag::seat_trials(&bag.messages, seat, &session));
         let lived = interactive_inference::fit::simulated_record(&exp, 1, seat).unwrap();
         assert_eq!(from_bag.trials.len(), 30);
         assert_eq!(from_bag, lived, "{seat}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `fit-compare` as a user runs it on two participants: one simulated with the reference model
+/// and one with the no-epistemic control (`efe: risk_only`); BIC picks the model each was
+/// simulated with, and the model without interactive inference and the distance baseline lose.
+#[test]
+fn model_comparison_picks_the_model_each_participant_was_simulated_with() {
+    let dir = std::env::temp_dir().join(format!("ii-fit-compare-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    for (name, config) in [("reference", "sim2_leader_red.yaml"), ("risk_only", "sim2_no_epistemic.yaml")] {
+        let mut sim = bin();
+        sim.args(["simulate", "--runs", "1", "--seed", "3", "--config"]).arg(common::config(config));
+        let status = sim.arg("--out").arg(dir.join(name)).arg("--bag").arg(dir.join(name).join("bag")).status();
+        assert!(status.unwrap().success());
+    }
+    let mut cmd = bin();
+    cmd.arg("fit-compare").arg(dir.join("reference/bag")).arg(dir.join("risk_only/bag"));
+    let o = cmd
+        .args(["--seat", "white", "--grid", "9", "--particles", "16", "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.join("out/comparison.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 8, "{csv}");
+    for (bag, simulated) in [("reference/bag", "reference"), ("risk_only/bag", "risk_only")] {
+        let mine: Vec<&Vec<&str>> = rows.iter().filter(|r| r[0].ends_with(bag)).collect();
+        let best: Vec<&str> = mine.iter().filter(|r| r[10] == "true").map(|r| r[1]).collect();
+        assert_eq!(best, [simulated], "{bag}: {csv}");
+        let bic = |model: &str| mine.iter().find(|r| r[1] == model).unwrap()[7].parse::<f64>().unwrap();
+        assert!(bic("no_interactive_inference") > bic(simulated) + 10.0, "{csv}");
+        assert!(bic("distance_baseline") > bic(simulated) + 10.0, "{csv}");
+    }
+    let md = std::fs::read_to_string(dir.join("out/comparison.md")).unwrap();
+    assert!(md.contains("| winner (BIC) |"), "{md}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `fit-recovery` as a user runs it, small: its files hold one row per participant, the
+/// statistics recomputed from the rows, and the figure; a lapse cannot be simulated.
+#[test]
+fn fit_recovery_writes_rows_statistics_and_the_figure() {
+    let dir = std::env::temp_dir().join(format!("ii-fit-recovery-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = |params: &str| {
+        let mut cmd = bin();
+        cmd.args(["fit-recovery", "--seat", "white", "--params", params, "--participants", "4", "--config"]);
+        cmd.arg(common::config("sim2_leader_red.yaml")).args(["--particles", "8", "--islands", "2", "--grid", "7"]);
+        cmd.args(["--range", "alpha=16:128", "--out"]).arg(&dir).output().unwrap()
+    };
+    let refused = run("lapse");
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("no lapse"));
+    let o = run("alpha");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.join("recovery.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .enumerate()
+                .filter(|(i, _)| [3, 4, 5, 6].contains(i))
+                .map(|(_, v)| v.parse().unwrap())
+                .collect()
+        })
+        .collect();
+    assert_eq!(rows.len(), 4);
+    assert!(rows.iter().all(|r| (16.0..=128.0).contains(&r[0]) && r[2] <= r[1] && r[1] <= r[3]), "{csv}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("recovery.json")).unwrap()).unwrap();
+    let covered = rows.iter().filter(|r| r[2] <= r[0] && r[0] <= r[3]).count() as f64 / 4.0;
+    assert_eq!(v["params"]["alpha"]["coverage"].as_f64(), Some(covered));
+    assert_eq!(v["params"]["alpha"]["true_range"], serde_json::json!([16.0, 128.0]));
+    for f in ["recovery_alpha.svg", "recovery_alpha.png"] {
+        assert!(std::fs::metadata(dir.join(f)).unwrap().len() > 1000, "{f}");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

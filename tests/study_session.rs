@@ -184,4 +184,21 @@ fn check_manifest_and_bag(session: &Path, block2: &Path) {
     let analyzed = common::dds::analyze_bag(&block2.join("attempt_2/bag"), &block2.join("analyzed"));
     let after = rows(&block2.join("attempt_2/world/outcomes.csv"));
     assert_eq!(analyzed.lines().count(), after.len() + 1, "{analyzed}");
+    // The person's moves fit from both attempts' bags: every ended trial of the block counts,
+    // the one the crash interrupted from the attempt that played it again.
+    let before = rows(&block2.join("attempt_1/world/outcomes.csv"));
+    let out = block2.join("fit");
+    let fit = Command::new(env!("CARGO_BIN_EXE_interactive_inference"))
+        .arg("fit")
+        .arg(block2.join("attempt_1/bag"))
+        .arg(block2.join("attempt_2/bag"))
+        .args(["--seat", "white", "--params", "none", "--particles", "8", "--islands", "2", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(fit.status.success(), "{}", String::from_utf8_lossy(&fit.stderr));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("fit.json")).unwrap()).unwrap();
+    assert_eq!(v["n_trials"].as_u64(), Some((before.len() + after.len()) as u64), "{v}");
+    assert_eq!(v["trials_left_out"], 0);
+    assert!(v["n_moves"].as_u64().unwrap() > 0 && v["log_likelihood"].as_f64().unwrap().is_finite(), "{v}");
 }

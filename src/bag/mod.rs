@@ -18,7 +18,7 @@ pub use read::{
     messages_of, read_bag, read_file, read_messages, BagContents, ChannelInfo, FileMessages, RawMessage, RecordedBag,
 };
 pub use repair::{repair, RepairReport};
-pub use seat_record::seat_record;
+pub use seat_record::seat_trials;
 pub use seat_script::SeatScript;
 
 use mcap_file::McapFile;

@@ -4,7 +4,7 @@
 
 use super::read::RawMessage;
 use super::seat_script::SeatScript;
-use crate::fit::{RecordedTrial, SeatRecord};
+use crate::fit::RecordedTrial;
 use crate::interface::boundary::Session;
 use crate::interface::topics::{Topic, TopicIndex};
 use crate::interface::{decode, TrialOutcome, WorldState};
@@ -12,10 +12,12 @@ use crate::maze::Seat;
 use crate::protocol::{StepState, TrialEnd, TrialKey};
 use std::collections::BTreeMap;
 
-/// `seat`'s record among `messages`, checked against the recorded `session`. Messages that do
-/// not decode or pass the boundary are left out (a bag's `analyze` counts them); of several
-/// states of one step or outcomes of one trial the first counts.
-pub fn seat_record(messages: &[RawMessage], seat: Seat, session: &Session<'_>) -> SeatRecord {
+/// `seat`'s trials among `messages` (those with an outcome), checked against the recorded
+/// `session`; `fit::SeatRecord::new` makes a record of them, or of those of several bags
+/// (the attempts of a resumed session). Messages that do not decode or pass the boundary are
+/// left out (a bag's `analyze` counts them); of several states of one step or outcomes of one
+/// trial the first counts.
+pub fn seat_trials(messages: &[RawMessage], seat: Seat, session: &Session<'_>) -> Vec<RecordedTrial> {
     let mut topics = TopicIndex::new(session.seats());
     let mut states: BTreeMap<TrialKey, BTreeMap<u32, StepState>> = BTreeMap::new();
     let mut ends: BTreeMap<TrialKey, TrialEnd> = BTreeMap::new();
@@ -39,8 +41,7 @@ pub fn seat_record(messages: &[RawMessage], seat: Seat, session: &Session<'_>) -
         }
     }
     let script = SeatScript::from_messages(messages, seat, session);
-    let trials = ends
-        .into_iter()
+    ends.into_iter()
         .map(|(key, end)| {
             // The states the trial showed: its steps, and the one nobody finished (a timeout).
             let shown: Vec<StepState> = states
@@ -58,6 +59,5 @@ pub fn seat_record(messages: &[RawMessage], seat: Seat, session: &Session<'_>) -
                 .collect();
             RecordedTrial { key, states: shown, end, moves }
         })
-        .collect();
-    SeatRecord::new(seat, trials)
+        .collect()
 }

@@ -1,5 +1,6 @@
 use anyhow::Context as _;
-use interactive_inference::fit::{fit, FilterSettings, FitParam, FitSpec};
+use interactive_inference::dyad::Experiment;
+use interactive_inference::fit::{fit, FilterSettings, FitParam, FitSpec, SeatRecord};
 use interactive_inference::interface::boundary::Session;
 use interactive_inference::maze::{ModelVariant, Seat};
 use interactive_inference::output::fit_files::{fit_json, moves_csv, FitContext};
@@ -8,8 +9,11 @@ use std::process::ExitCode;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Bag directory (metadata.yaml + .mcap) or a bare .mcap file written by this package.
-    bag: PathBuf,
+    /// Bag directories (metadata.yaml + .mcap) or bare .mcap files written by this package:
+    /// one session, or its attempts in order (a resumed study block: `attempt_1/bag
+    /// attempt_2/bag`); a trial counts from the bag that holds its outcome.
+    #[arg(required = true)]
+    bags: Vec<PathBuf>,
     /// The seat whose recorded moves are fitted (white or grey).
     #[arg(long, value_parser = parse_seat)]
     seat: Seat,
@@ -41,7 +45,7 @@ pub struct Args {
     out: PathBuf,
 }
 
-fn parse_seat(s: &str) -> Result<Seat, String> {
+pub(super) fn parse_seat(s: &str) -> Result<Seat, String> {
     Seat::BOTH.into_iter().find(|seat| seat.name() == s).ok_or_else(|| format!("seat {s:?}: expected white or grey"))
 }
 
@@ -56,7 +60,7 @@ fn with_switches(variant: ModelVariant, switches: &[String]) -> anyhow::Result<M
     Ok(serde_json::from_value(value)?)
 }
 
-fn parse_params(names: &[String]) -> anyhow::Result<Vec<FitParam>> {
+pub(super) fn parse_params(names: &[String]) -> anyhow::Result<Vec<FitParam>> {
     if names == ["none"] {
         return Ok(Vec::new());
     }
@@ -74,29 +78,53 @@ fn parse_params(names: &[String]) -> anyhow::Result<Vec<FitParam>> {
     Ok(params)
 }
 
-fn check_settings(a: &Args) -> anyhow::Result<FilterSettings> {
-    if a.islands < 2 {
-        anyhow::bail!("--islands {}: at least 2 (their spread is the standard error)", a.islands);
+/// The filter's settings, checked.
+pub(super) fn settings(
+    particles: usize,
+    islands: usize,
+    lapse: f64,
+    grid: usize,
+    seed: u64,
+) -> anyhow::Result<FilterSettings> {
+    if islands < 2 {
+        anyhow::bail!("--islands {islands}: at least 2 (their spread is the standard error)");
     }
-    if a.particles < a.islands || !a.particles.is_multiple_of(a.islands) {
-        anyhow::bail!("--particles {}: expected a positive multiple of --islands {}", a.particles, a.islands);
+    if particles < islands || !particles.is_multiple_of(islands) {
+        anyhow::bail!("--particles {particles}: expected a positive multiple of --islands {islands}");
     }
-    if !(0.0..1.0).contains(&a.lapse) {
-        anyhow::bail!("--lapse {}: expected a rate in [0, 1)", a.lapse);
+    if !(0.0..1.0).contains(&lapse) {
+        anyhow::bail!("--lapse {lapse}: expected a rate in [0, 1)");
     }
-    if a.grid < 3 {
-        anyhow::bail!("--grid {}: at least 3 points", a.grid);
+    if grid < 3 {
+        anyhow::bail!("--grid {grid}: at least 3 points");
     }
-    Ok(FilterSettings { particles: a.particles, islands: a.islands, seed: a.seed, lapse: a.lapse })
+    Ok(FilterSettings { particles, islands, seed, lapse })
+}
+
+/// The experiment of `bags` (the same in each) and `seat`'s record over all of them.
+pub(super) fn read_record(bags: &[PathBuf], seat: Seat) -> anyhow::Result<(Experiment, SeatRecord)> {
+    let mut experiment: Option<Experiment> = None;
+    let mut trials = Vec::new();
+    for bag in bags {
+        let recorded = interactive_inference::bag::read_messages(bag)?;
+        let exp = recorded.experiment.with_context(|| format!("{}: a fit needs the experiment", bag.display()))?;
+        if let Some(first) = &experiment {
+            if *first != exp {
+                anyhow::bail!("{}: another experiment than {}'s", bag.display(), bags[0].display());
+            }
+        }
+        trials.extend(interactive_inference::bag::seat_trials(&recorded.messages, seat, &Session::of(&exp)));
+        experiment.get_or_insert(exp);
+    }
+    let exp = experiment.context("no bag given")?;
+    Ok((exp, SeatRecord::new(seat, trials)))
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    let settings = check_settings(&a)?;
+    let settings = settings(a.particles, a.islands, a.lapse, a.grid, a.seed)?;
     let params = parse_params(&a.params)?;
-    let recorded = interactive_inference::bag::read_messages(&a.bag)?;
-    let mut exp = recorded.experiment.with_context(|| format!("{}: the fit needs the experiment", a.bag.display()))?;
+    let (mut exp, record) = read_record(&a.bags, a.seat)?;
     exp.variant = with_switches(exp.variant, &a.variants)?;
-    let record = interactive_inference::bag::seat_record(&recorded.messages, a.seat, &Session::of(&exp));
     if record.left_out > 0 {
         log::warn!("{} recorded trials left out (after a missing or incomplete trial)", record.left_out);
     }
@@ -109,7 +137,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     }
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let context = FitContext {
-        bag: &a.bag.display().to_string(),
+        bag: &a.bags.iter().map(|b| b.display().to_string()).collect::<Vec<_>>().join(" "),
         exp: &exp,
         recorded: &recorded_exp,
         seat: a.seat,

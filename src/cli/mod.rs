@@ -19,6 +19,8 @@ macro_rules! outln {
 
 mod analyze;
 mod fit;
+mod fit_compare;
+mod fit_recovery;
 mod plot_cmd;
 mod policy_values;
 mod replay;
@@ -62,6 +64,12 @@ enum Command {
     /// Fit the model to one seat's recorded moves: the per-move likelihood, estimates with
     /// 95% profile intervals, AIC and BIC (fit.json, moves.csv).
     Fit(fit::Args),
+    /// Model comparison per participant: the reference model, `efe: risk_only`, `a3: uniform`
+    /// and a model-free distance baseline, by AIC and BIC (comparison.csv, comparison.md).
+    FitCompare(fit_compare::Args),
+    /// Parameter recovery: simulate participants with parameters drawn over a range, fit each,
+    /// and report the correlation of true and recovered values, the bias and the coverage.
+    FitRecovery(fit_recovery::Args),
     /// Make a damaged bag complete again (lost MCAP summary or footer, lagging metadata),
     /// keeping every complete record; the originals stay as `*.broken`.
     Repair {
@@ -96,6 +104,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Plot(a) => plot_cmd::run(a),
         Command::Analyze(a) => analyze::run(a),
         Command::Fit(a) => fit::run(a),
+        Command::FitRecovery(a) => fit_recovery::run(a),
+        Command::FitCompare(a) => fit_compare::run(a),
         Command::Replay(a) => replay::run(a),
         Command::Study(a) => study::run(a),
         Command::Repair { bag } => {

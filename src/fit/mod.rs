@@ -8,19 +8,28 @@
 //! - [`filter`]: the per-move likelihood by a particle filter over the agent's private draws.
 //! - [`params`]: the parameters a fit estimates, their scales and ranges.
 //! - [`simulated`]: a seat's record of a simulated session (recovery studies, benchmarks).
+//! - [`recovery`]: simulated participants fitted, and how well the truth comes back.
+//! - [`baseline`]: a model-free baseline (softmax over the distance to the nearer button).
+//! - [`compare`](mod@compare): the reference model, its controls and the baseline by AIC and BIC.
 //! - [`estimate`]: maximum likelihood with profile intervals, AIC and BIC.
 //!
 //! Pure: no files, no clock; the filter's islands run on threads.
 
+pub mod baseline;
+pub mod compare;
 pub mod estimate;
 pub mod filter;
 pub mod forced_draws;
 pub mod params;
 pub mod record;
+pub mod recovery;
 pub mod simulated;
 
+pub use baseline::{fit_baseline, BaselineFit};
+pub use compare::{compare, winner, ModelScore, MODELS};
 pub use estimate::{fit, Fit, FitSpec, ParamEstimate};
 pub use filter::{session_likelihood, FilterSettings, MoveScore, SessionLikelihood};
 pub use params::{FitParam, Scale};
 pub use record::{RecordedTrial, SeatRecord};
+pub use recovery::{recover, stats, truth_range, RecoveryRow, RecoveryStats};
 pub use simulated::simulated_record;

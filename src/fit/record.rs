@@ -1,6 +1,6 @@
 //! What one seat saw and did in a recorded session: the world's states and outcomes in trial
 //! and step order, and the seat's executed move at each step it answered. Pure: the bag layer
-//! decodes the messages (`bag::seat_record`) and hands them here.
+//! decodes the messages (`bag::seat_trials`) and hands them here.
 
 use crate::maze::{Move, Seat};
 use crate::protocol::{SeatInput, StepKey, StepState, TrialEnd, TrialKey};

@@ -2,6 +2,9 @@
 //! drawn with plotters. Inputs are the files `simulate` writes; nothing is recomputed.
 
 mod figures;
+mod recovery;
+
+pub use recovery::recovery_figures;
 
 use crate::analysis::summary::{run_summaries, summarize, RunSummary, TrialRow, TrialSummary};
 use crate::error::PlotError;
