@@ -20,6 +20,13 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_interactive_inference"))
 }
 
+/// `simulate --runs 1` of `config` into `dir/sim`, with its bag in `dir/bag`.
+fn simulate_bag(dir: &Path, config: &Path, extra: &[&str]) {
+    let mut sim = bin();
+    sim.args(["simulate", "--runs", "1", "--config"]).arg(config).args(extra);
+    assert!(sim.arg("--out").arg(dir.join("sim")).arg("--bag").arg(dir.join("bag")).status().unwrap().success());
+}
+
 fn experiment(name: &str, white_alpha: f64) -> Experiment {
     let mut exp = interactive_inference::config::load(&common::config(name)).unwrap().experiment;
     exp.agents[Seat::White.index()].precision.alpha = white_alpha;
@@ -149,9 +156,7 @@ fn a_fit_of_a_simulated_bag_recovers_alpha_inside_its_interval_at_two_distant_va
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         let cfg = config_with_white_alpha(alpha, &dir);
-        let mut sim = bin();
-        sim.args(["simulate", "--runs", "1", "--seed", &seed.to_string(), "--config"]).arg(&cfg);
-        assert!(sim.arg("--out").arg(dir.join("sim")).arg("--bag").arg(dir.join("bag")).status().unwrap().success());
+        simulate_bag(&dir, &cfg, &["--seed", &seed.to_string()]);
         let out = dir.join("fit");
         let status = bin().arg("fit").arg(dir.join("bag")).args(["--seat", "white", "--out"]).arg(&out).status();
         assert!(status.unwrap().success());
@@ -180,9 +185,7 @@ fn a_fit_of_a_simulated_bag_recovers_alpha_inside_its_interval_at_two_distant_va
 fn fit_arguments_are_checked_and_a_fit_is_reproducible() {
     let dir = std::env::temp_dir().join(format!("ii-fit-args-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let mut sim = bin();
-    sim.args(["simulate", "--runs", "1", "--trials", "4", "--config"]).arg(common::config("sim1_leaderless.yaml"));
-    assert!(sim.arg("--out").arg(dir.join("sim")).arg("--bag").arg(dir.join("bag")).status().unwrap().success());
+    simulate_bag(&dir, &common::config("sim1_leaderless.yaml"), &["--trials", "4"]);
     let run = |extra: &[&str], out: &str| {
         bin()
             .arg("fit")
@@ -251,9 +254,7 @@ fn a_duplicated_agent_decides_as_the_original() {
 fn a_bags_seat_record_is_what_the_seat_lived() {
     let dir = std::env::temp_dir().join(format!("ii-fit-record-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let mut sim = bin();
-    sim.args(["simulate", "--runs", "1", "--seed", "31", "--config"]).arg(common::config("sim1_leaderless.yaml"));
-    assert!(sim.arg("--out").arg(dir.join("sim")).arg("--bag").arg(dir.join("bag")).status().unwrap().success());
+    simulate_bag(&dir, &common::config("sim1_leaderless.yaml"), &["--seed", "31"]);
     let bag = interactive_inference::bag::read_messages(&dir.join("bag")).unwrap();
     let mut exp = bag.experiment.unwrap();
     exp.seed = 31;
@@ -275,10 +276,7 @@ fn model_comparison_picks_the_model_each_participant_was_simulated_with() {
     let dir = std::env::temp_dir().join(format!("ii-fit-compare-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     for (name, config) in [("reference", "sim2_leader_red.yaml"), ("risk_only", "sim2_no_epistemic.yaml")] {
-        let mut sim = bin();
-        sim.args(["simulate", "--runs", "1", "--seed", "3", "--config"]).arg(common::config(config));
-        let status = sim.arg("--out").arg(dir.join(name)).arg("--bag").arg(dir.join(name).join("bag")).status();
-        assert!(status.unwrap().success());
+        simulate_bag(&dir.join(name), &common::config(config), &["--seed", "3"]);
     }
     let mut cmd = bin();
     cmd.arg("fit-compare").arg(dir.join("reference/bag")).arg(dir.join("risk_only/bag"));

@@ -24,7 +24,7 @@ mod world_machine;
 
 pub use agent_seat::{AgentReply, AgentSeat};
 pub use messages::{FailReason, Origin, SeatAction, StepKey, StepState, TrialEnd, TrialKey};
-pub use offline::run_trials;
+pub use offline::{run_trials, run_trials_watched, Passed};
 pub use participant::{MoveRefusal, ParticipantSeat, Phase, SeatView};
 pub use practice::{practice_experiment, PracticeSession, PRACTICE_SEED_OFFSET};
 pub use resume::{fast_forward, EndedTrial, Prelude, Resumed};
