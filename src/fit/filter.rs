@@ -135,7 +135,8 @@ pub fn session_likelihood(
 
 /// The islands' estimates combined: at each move, each island weighs by its likelihood so far.
 fn combine(islands: &[Vec<IslandStep>], resamplings: usize) -> SessionLikelihood {
-    let n_moves = islands.first().map_or(0, Vec::len);
+    // Every island scores the same moves (they see the same inputs); take the common ones.
+    let n_moves = islands.iter().map(Vec::len).min().unwrap_or(0);
     let mut moves = Vec::with_capacity(n_moves);
     let mut log_likelihood = 0.0;
     for i in 0..n_moves {
@@ -157,15 +158,10 @@ fn combine(islands: &[Vec<IslandStep>], resamplings: usize) -> SessionLikelihood
             *b = mean(&|s| s.belief[c]);
         }
         log_likelihood += p_move.ln();
-        let s = steps[0];
-        moves.push(MoveScore {
-            key: s.key,
-            cell: s.cell,
-            r#move: s.r#move,
-            p_move,
-            belief,
-            p_long: mean(&|s| s.p_long),
-        });
+        if let Some(s) = steps.first() {
+            let p_long = mean(&|s| s.p_long);
+            moves.push(MoveScore { key: s.key, cell: s.cell, r#move: s.r#move, p_move, belief, p_long });
+        }
     }
     let finals: Vec<f64> = islands.iter().map(|s| s.last().map_or(0.0, |l| l.log_z_before + l.q.ln())).collect();
     SessionLikelihood { log_likelihood, std_error: log_std_error(&finals), moves, resamplings }
