@@ -220,6 +220,16 @@ fn fit_arguments_are_checked_and_a_fit_is_reproducible() {
     let v = fit_json(&dir.join("a"));
     assert_eq!(v["model"]["variant"]["efe"], "risk_only");
     assert!(v["params"]["lapse"]["estimate"].as_f64().unwrap() > 0.0);
+    // Two parameters: joint (Laplace) intervals, or the conditional ones when the Hessian
+    // is not negative definite; either way each holds its estimate.
+    let method = v["ci95_method"].as_str().unwrap();
+    assert!(method.starts_with("Laplace") || method.contains("not negative definite"), "{method}");
+    for p in ["alpha", "lapse"] {
+        let e = &v["params"][p];
+        let (lo, x, hi) =
+            (e["ci95"][0].as_f64().unwrap(), e["estimate"].as_f64().unwrap(), e["ci95"][1].as_f64().unwrap());
+        assert!(lo <= x && x <= hi, "{p}: {lo} {x} {hi}");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

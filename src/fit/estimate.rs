@@ -4,8 +4,9 @@
 //! interval is where the log-likelihood stays within χ²₁(0.95)/2 = 1.92 of the maximum. The
 //! same filter seed is used at every point (common random numbers), so differences between
 //! points carry much less Monte-Carlo noise than the log-likelihoods themselves. Several
-//! parameters are fitted by coordinate ascent (two sweeps); each interval is then the one
-//! of its parameter with the others at their estimates.
+//! parameters are fitted by coordinate ascent (two sweeps); their intervals are then the
+//! Laplace approximation's ([`super::laplace`]), or, where the Hessian is not negative
+//! definite, each parameter's profile with the others at their estimates (said so).
 
 use super::filter::{session_likelihood, FilterSettings, SessionLikelihood};
 use super::params::FitParam;
@@ -43,9 +44,35 @@ pub struct ParamEstimate {
     pub profile: Vec<(f64, f64)>,
 }
 
+/// How the intervals were found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IntervalMethod {
+    /// One parameter: its profile likelihood.
+    Profile,
+    /// Several: the Laplace approximation at the joint estimate.
+    Laplace,
+    /// Several, the Hessian not negative definite: each profile with the others held.
+    Conditional,
+}
+
+impl IntervalMethod {
+    /// What `fit.json` says.
+    pub fn describe(self) -> &'static str {
+        match self {
+            IntervalMethod::Profile => "profile likelihood: a drop of 1.92 (chi-squared 1 df, 95%)",
+            IntervalMethod::Laplace => "Laplace: ±1.96 sd from the inverse Hessian of the log-likelihood, search scale",
+            IntervalMethod::Conditional => {
+                "likelihood drop of 1.92 with the others at their estimates (the Hessian was not negative definite)"
+            }
+        }
+    }
+}
+
 /// A fitted session.
 #[derive(Debug, Clone)]
 pub struct Fit {
+    /// How the intervals were found.
+    pub interval_method: IntervalMethod,
     /// One estimate per fitted parameter.
     pub estimates: Vec<ParamEstimate>,
     /// The likelihood at the estimates.
@@ -97,11 +124,55 @@ pub fn fit(exp: &Experiment, record: &SeatRecord, spec: &FitSpec) -> Result<Fit,
     }
     let best = session_likelihood(&problem.exp, record, &problem.settings)?;
     problem.evaluations += 1;
+    let interval_method = match spec.params.len() {
+        0 | 1 => IntervalMethod::Profile,
+        _ => joint_intervals(&mut problem, &mut estimates, spec.grid_points.max(3), best.log_likelihood)?,
+    };
     let k = spec.params.len() as f64;
     let n = record.n_moves();
     let aic = 2.0 * k - 2.0 * best.log_likelihood;
     let bic = k * (n as f64).ln() - 2.0 * best.log_likelihood;
-    Ok(Fit { estimates, best, n_moves: n, aic, bic, evaluations: problem.evaluations })
+    Ok(Fit { interval_method, estimates, best, n_moves: n, aic, bic, evaluations: problem.evaluations })
+}
+
+/// The Laplace intervals of several estimates (steps of one grid spacing), clamped to the
+/// ranges (an end there is open); the conditional ones stay where the Hessian is not
+/// negative definite.
+fn joint_intervals(
+    problem: &mut Problem<'_>,
+    estimates: &mut [ParamEstimate],
+    points: usize,
+    f0: f64,
+) -> Result<IntervalMethod, SimError> {
+    let search = |e: &ParamEstimate| e.param.scale().to_search(e.estimate);
+    let z: Vec<f64> = estimates.iter().map(search).collect();
+    let h: Vec<f64> = estimates
+        .iter()
+        .map(|e| {
+            let (s, (lo, hi)) = (e.param.scale(), e.param.range());
+            (s.to_search(hi) - s.to_search(lo)) / (points - 1) as f64
+        })
+        .collect();
+    let params: Vec<_> = estimates.iter().map(|e| e.param).collect();
+    let mut f = |point: &[f64]| -> Result<f64, SimError> {
+        for (&p, &zi) in params.iter().zip(point) {
+            problem.set(p, p.scale().from_search(zi));
+        }
+        problem.evaluations += 1;
+        Ok(session_likelihood(&problem.exp, problem.record, &problem.settings)?.log_likelihood)
+    };
+    let intervals = super::laplace::laplace_intervals(&mut f, &z, &h, f0)?;
+    for (e, &zi) in estimates.iter().zip(&z) {
+        problem.set(e.param, e.param.scale().from_search(zi));
+    }
+    let Some(intervals) = intervals else { return Ok(IntervalMethod::Conditional) };
+    for (e, (lo, hi)) in estimates.iter_mut().zip(intervals) {
+        let (s, (min, max)) = (e.param.scale(), e.param.range());
+        let (zmin, zmax) = (s.to_search(min), s.to_search(max));
+        e.ci95 = (s.from_search(lo.max(zmin)), s.from_search(hi.min(zmax)));
+        e.open = (lo <= zmin, hi >= zmax);
+    }
+    Ok(IntervalMethod::Laplace)
 }
 
 /// One parameter's profile on its grid, the refined maximum and the interval.

@@ -11,6 +11,7 @@
 //! - [`recovery`]: simulated participants fitted, and how well the truth comes back.
 //! - [`baseline`]: a model-free baseline (softmax over the distance to the nearer button).
 //! - [`compare`](mod@compare): the reference model, its controls and the baseline by AIC and BIC.
+//! - [`laplace`]: joint intervals of several parameters (Laplace approximation).
 //! - [`estimate`]: maximum likelihood with profile intervals, AIC and BIC.
 //!
 //! Pure: no files, no clock; the filter's islands run on threads.
@@ -20,6 +21,7 @@ pub mod compare;
 pub mod estimate;
 pub mod filter;
 pub mod forced_draws;
+pub mod laplace;
 pub mod params;
 pub mod record;
 pub mod recovery;
@@ -27,7 +29,7 @@ pub mod simulated;
 
 pub use baseline::{fit_baseline, BaselineFit};
 pub use compare::{compare, winner, ModelScore, MODELS};
-pub use estimate::{fit, Fit, FitSpec, ParamEstimate};
+pub use estimate::{fit, Fit, FitSpec, IntervalMethod, ParamEstimate};
 pub use filter::{session_likelihood, FilterSettings, MoveScore, SessionLikelihood};
 pub use params::{FitParam, Scale};
 pub use record::{RecordedTrial, SeatRecord};

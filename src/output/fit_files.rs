@@ -58,11 +58,7 @@ pub fn fit_json(fit: &Fit, c: &FitContext<'_>) -> Value {
         "log_likelihood_se": fit.best.std_error,
         "params": params,
         "fixed": fixed,
-        "ci95_method": if fit.estimates.len() > 1 {
-            "likelihood drop of 1.92 (chi-squared 1 df, 95%), each parameter with the others at their estimates"
-        } else {
-            "profile likelihood: a drop of 1.92 (chi-squared 1 df, 95%)"
-        },
+        "ci95_method": fit.interval_method.describe(),
         "aic": fit.aic,
         "bic": fit.bic,
         "model": {
