@@ -353,3 +353,34 @@ fn fit_recovery_writes_rows_statistics_and_the_figure() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A fit does not write over an earlier one unless told to.
+#[test]
+fn a_fit_keeps_an_earlier_fit_unless_forced() {
+    let dir = std::env::temp_dir().join(format!("ii-fit-keep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    simulate_bag(&dir, &common::config("sim1_leaderless.yaml"), &["--trials", "2"]);
+    let fit = |extra: &[&str]| {
+        let mut cmd = bin();
+        cmd.arg("fit").arg(dir.join("bag")).args([
+            "--seat",
+            "white",
+            "--params",
+            "none",
+            "--particles",
+            "4",
+            "--islands",
+            "2",
+        ]);
+        cmd.args(extra).arg("--out").arg(dir.join("fit")).output().unwrap()
+    };
+    assert!(fit(&[]).status.success());
+    let before = std::fs::read(dir.join("fit/fit.json")).unwrap();
+    let again = fit(&["--seed", "2"]);
+    assert_eq!(again.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
+    assert_eq!(std::fs::read(dir.join("fit/fit.json")).unwrap(), before, "the earlier fit is kept");
+    assert!(fit(&["--seed", "2", "--force"]).status.success());
+    assert_ne!(std::fs::read(dir.join("fit/fit.json")).unwrap(), before);
+    let _ = std::fs::remove_dir_all(&dir);
+}

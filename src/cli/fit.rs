@@ -25,24 +25,15 @@ pub struct Args {
     /// e.g. `efe=risk_only` or `a3=uniform`.
     #[arg(long = "variant", value_name = "KEY=VALUE")]
     variants: Vec<String>,
-    /// Particles of the likelihood's filter (a multiple of --islands).
-    #[arg(long, default_value_t = 64)]
-    particles: usize,
-    /// Independent islands of particles; their spread is the standard error.
-    #[arg(long, default_value_t = 8)]
-    islands: usize,
-    /// Lapse rate: a move is the model's with probability 1 − lapse, uniform otherwise.
-    #[arg(long, default_value_t = 0.01)]
-    lapse: f64,
-    /// Grid points per parameter.
-    #[arg(long, default_value_t = 25)]
-    grid: usize,
-    /// Seed of the filter's draws.
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
+    #[command(flatten)]
+    filter: FilterArgs,
     /// Where fit.json and moves.csv go.
     #[arg(long)]
     out: PathBuf,
+    /// Replace a fit.json and moves.csv already in --out (without it they are kept and the fit
+    /// refused).
+    #[arg(long)]
+    force: bool,
 }
 
 pub(super) fn parse_seat(s: &str) -> Result<Seat, String> {
@@ -78,27 +69,65 @@ pub(super) fn parse_params(names: &[String]) -> anyhow::Result<Vec<FitParam>> {
     Ok(params)
 }
 
-/// The filter's settings, checked.
-pub(super) fn settings(
-    particles: usize,
-    islands: usize,
+/// Refuses to write over `files` of an earlier run in `dir` unless `force`.
+pub(super) fn refuse_to_overwrite(dir: &std::path::Path, files: &[&str], force: bool) -> anyhow::Result<()> {
+    if force {
+        return Ok(());
+    }
+    if let Some(f) = files.iter().map(|f| dir.join(f)).find(|p| p.exists()) {
+        anyhow::bail!("{} exists: give another --out, or --force to replace it", f.display());
+    }
+    Ok(())
+}
+
+/// How each likelihood is estimated and each parameter searched (shared by `fit`,
+/// `fit-compare` and `fit-recovery`; each has its own defaults, as its help says).
+#[derive(Debug, clap::Args)]
+pub(super) struct FilterArgs {
+    /// Particles of the likelihood's filter, a multiple of --islands [default: 64 for fit, 32
+    /// for fit-compare and fit-recovery].
+    #[arg(long)]
+    particles: Option<usize>,
+    /// Independent islands of particles; their spread is the standard error [default: 8 for
+    /// fit, 4 for fit-compare and fit-recovery].
+    #[arg(long)]
+    islands: Option<usize>,
+    /// Lapse rate: a move is the model's with probability 1 − lapse, uniform otherwise.
+    #[arg(long, default_value_t = 0.01)]
     lapse: f64,
-    grid: usize,
+    /// Grid points per parameter [default: 25 for fit, 17 for fit-compare and fit-recovery].
+    #[arg(long)]
+    grid: Option<usize>,
+    /// Seed of the filter's draws (fit-recovery: also of the true values and the sessions,
+    /// participant j simulated with seed + j).
+    #[arg(long, default_value_t = 1)]
     seed: u64,
-) -> anyhow::Result<FilterSettings> {
-    if islands < 2 {
-        anyhow::bail!("--islands {islands}: at least 2 (their spread is the standard error)");
+}
+
+/// The defaults of `fit` (particles, islands, grid points).
+pub(super) const FIT_DEFAULTS: (usize, usize, usize) = (64, 8, 25);
+/// The defaults of `fit-compare` and `fit-recovery`, which fit many times.
+pub(super) const STUDY_DEFAULTS: (usize, usize, usize) = (32, 4, 17);
+
+impl FilterArgs {
+    /// The filter's settings and the grid points, checked, with `defaults` where not given.
+    pub(super) fn settings(&self, defaults: (usize, usize, usize)) -> anyhow::Result<(FilterSettings, usize)> {
+        let (particles, islands, grid) =
+            (self.particles.unwrap_or(defaults.0), self.islands.unwrap_or(defaults.1), self.grid.unwrap_or(defaults.2));
+        if islands < 2 {
+            anyhow::bail!("--islands {islands}: at least 2 (their spread is the standard error)");
+        }
+        if particles < islands || !particles.is_multiple_of(islands) {
+            anyhow::bail!("--particles {particles}: expected a positive multiple of --islands {islands}");
+        }
+        if !(0.0..1.0).contains(&self.lapse) {
+            anyhow::bail!("--lapse {}: expected a rate in [0, 1)", self.lapse);
+        }
+        if grid < 3 {
+            anyhow::bail!("--grid {grid}: at least 3 points");
+        }
+        Ok((FilterSettings { particles, islands, seed: self.seed, lapse: self.lapse }, grid))
     }
-    if particles < islands || !particles.is_multiple_of(islands) {
-        anyhow::bail!("--particles {particles}: expected a positive multiple of --islands {islands}");
-    }
-    if !(0.0..1.0).contains(&lapse) {
-        anyhow::bail!("--lapse {lapse}: expected a rate in [0, 1)");
-    }
-    if grid < 3 {
-        anyhow::bail!("--grid {grid}: at least 3 points");
-    }
-    Ok(FilterSettings { particles, islands, seed, lapse })
 }
 
 /// The experiment of `bags` (the same in each) and `seat`'s record over all of them.
@@ -121,14 +150,15 @@ pub(super) fn read_record(bags: &[PathBuf], seat: Seat) -> anyhow::Result<(Exper
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    let settings = settings(a.particles, a.islands, a.lapse, a.grid, a.seed)?;
+    let (settings, grid) = a.filter.settings(FIT_DEFAULTS)?;
+    refuse_to_overwrite(&a.out, &["fit.json", "moves.csv"], a.force)?;
     let params = parse_params(&a.params)?;
     let (mut exp, record) = read_record(&a.bags, a.seat)?;
     exp.variant = with_switches(exp.variant, &a.variants)?;
     if record.left_out > 0 {
         log::warn!("{} recorded trials left out (after a missing or incomplete trial)", record.left_out);
     }
-    let spec = FitSpec { params, grid_points: a.grid, settings };
+    let spec = FitSpec { params, grid_points: grid, settings };
     let fitted = fit(&exp, &record, &spec)?;
     let recorded_exp = exp.clone();
     let mut final_settings = settings;
@@ -142,7 +172,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         recorded: &recorded_exp,
         seat: a.seat,
         settings: &final_settings,
-        grid_points: a.grid,
+        grid_points: grid,
         trials: (record.trials.len(), record.left_out),
     };
     let json = serde_json::to_string_pretty(&fit_json(&fitted, &context))?;

@@ -16,24 +16,14 @@ pub struct Args {
     /// Parameters each model estimates (as for `fit`).
     #[arg(long, default_value = "alpha", value_delimiter = ',')]
     params: Vec<String>,
-    /// Particles of each fit's filter.
-    #[arg(long, default_value_t = 32)]
-    particles: usize,
-    /// Islands of each fit's filter.
-    #[arg(long, default_value_t = 4)]
-    islands: usize,
-    /// Lapse rate of every model.
-    #[arg(long, default_value_t = 0.01)]
-    lapse: f64,
-    /// Grid points per parameter.
-    #[arg(long, default_value_t = 17)]
-    grid: usize,
-    /// Seed of the filters' draws.
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
+    #[command(flatten)]
+    filter: super::fit::FilterArgs,
     /// Where comparison.csv and comparison.md go.
     #[arg(long)]
     out: PathBuf,
+    /// Replace the files of an earlier run in --out.
+    #[arg(long)]
+    force: bool,
 }
 
 fn csv_row(out: &mut String, bag: &str, s: &ModelScore, best: (bool, bool)) {
@@ -55,9 +45,10 @@ fn csv_row(out: &mut String, bag: &str, s: &ModelScore, best: (bool, bool)) {
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    let settings = super::fit::settings(a.particles, a.islands, a.lapse, a.grid, a.seed)?;
+    let (settings, grid) = a.filter.settings(super::fit::STUDY_DEFAULTS)?;
+    super::fit::refuse_to_overwrite(&a.out, &["comparison.csv", "comparison.md"], a.force)?;
     let params = super::fit::parse_params(&a.params)?;
-    let spec = FitSpec { params, grid_points: a.grid, settings };
+    let spec = FitSpec { params, grid_points: grid, settings };
     let mut csv =
         String::from("bag,model,k,n_moves,log_likelihood,log_likelihood_se,aic,bic,estimates,best_aic,best_bic\n");
     let mut table = String::from("| bag | moves | reference | risk_only | no_interactive_inference | distance_baseline | winner (BIC) | winner (AIC) |\n|---|---|---|---|---|---|---|---|\n");

@@ -24,24 +24,14 @@ pub struct Args {
     /// parameter's search range on its scale).
     #[arg(long = "range", value_name = "PARAM=LO:HI")]
     ranges: Vec<String>,
-    /// Seed of the true values and of the sessions (participant j: seed + j).
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    /// Particles of each fit's filter.
-    #[arg(long, default_value_t = 32)]
-    particles: usize,
-    /// Islands of each fit's filter.
-    #[arg(long, default_value_t = 4)]
-    islands: usize,
-    /// Grid points per parameter.
-    #[arg(long, default_value_t = 17)]
-    grid: usize,
-    /// Lapse rate of the fitted model.
-    #[arg(long, default_value_t = 0.01)]
-    lapse: f64,
+    #[command(flatten)]
+    filter: super::fit::FilterArgs,
     /// Where recovery.csv, recovery.json and the figures go.
     #[arg(long)]
     out: PathBuf,
+    /// Replace the files of an earlier run in --out.
+    #[arg(long)]
+    force: bool,
 }
 
 fn parse_range(s: &str, params: &[FitParam]) -> anyhow::Result<(FitParam, (f64, f64))> {
@@ -85,7 +75,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if params.is_empty() || params.contains(&FitParam::Lapse) {
         anyhow::bail!("--params: give alpha, beta, lambda or eta (simulated participants have no lapse)");
     }
-    let settings = super::fit::settings(a.particles, a.islands, a.lapse, a.grid, a.seed)?;
+    let (settings, grid) = a.filter.settings(super::fit::STUDY_DEFAULTS)?;
+    super::fit::refuse_to_overwrite(&a.out, &["recovery.csv", "recovery.json"], a.force)?;
     if a.participants < 3 {
         anyhow::bail!("--participants {}: at least 3 (a correlation needs them)", a.participants);
     }
@@ -95,9 +86,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         params.iter().map(|&p| (p, truth_range(p, given.iter().find(|g| g.0 == p).map(|g| g.1)))).collect();
     let cfg = interactive_inference::config::load(&a.config)?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let spec = FitSpec { params: params.clone(), grid_points: a.grid, settings };
+    let spec = FitSpec { params: params.clone(), grid_points: grid, settings };
     let started = Instant::now();
-    let rows = recover(&cfg.experiment, a.seat, &ranges, a.participants, a.seed, &spec, |j| {
+    let rows = recover(&cfg.experiment, a.seat, &ranges, a.participants, settings.seed, &spec, |j| {
         log::info!("participant {j} of {} fitted ({:.0} s)", a.participants, started.elapsed().as_secs_f64());
     })?;
     let seconds = started.elapsed().as_secs_f64();
@@ -124,8 +115,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         )?;
     }
     let report = serde_json::json!({
-        "seat": a.seat.name(), "participants": a.participants, "seed": a.seed, "params": summary,
-        "fit": { "particles": a.particles, "islands": a.islands, "grid_points": a.grid, "lapse": a.lapse },
+        "seat": a.seat.name(), "participants": a.participants, "seed": settings.seed, "params": summary,
+        "fit": { "particles": settings.particles, "islands": settings.islands, "grid_points": grid, "lapse": settings.lapse },
         "seconds": seconds, "config": cfg.experiment, "crate_version": env!("CARGO_PKG_VERSION"),
     });
     std::fs::write(a.out.join("recovery.json"), serde_json::to_string_pretty(&report)? + "\n")

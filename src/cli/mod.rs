@@ -62,7 +62,7 @@ enum Command {
     /// The per-trial metrics of a bag (as `summarize` computes them for `simulate`).
     Analyze(analyze::Args),
     /// Fit the model to one seat's recorded moves: the per-move likelihood, estimates with
-    /// 95% profile intervals, AIC and BIC (fit.json, moves.csv).
+    /// 95% intervals, AIC and BIC (fit.json, moves.csv).
     Fit(fit::Args),
     /// Model comparison per participant: the reference model, `efe: risk_only`, `a3: uniform`
     /// and a model-free distance baseline, by AIC and BIC (comparison.csv, comparison.md).
