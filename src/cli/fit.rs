@@ -15,7 +15,7 @@ pub struct Args {
     #[arg(required = true)]
     bags: Vec<PathBuf>,
     /// The seat whose recorded moves are fitted (white or grey).
-    #[arg(long, value_parser = parse_seat)]
+    #[arg(long, value_parser = super::parse_seat)]
     seat: Seat,
     /// Parameters estimated (comma-separated: alpha, beta, lambda, eta, lapse), or `none` for
     /// the likelihood at the config's values.
@@ -34,10 +34,6 @@ pub struct Args {
     /// refused).
     #[arg(long)]
     force: bool,
-}
-
-pub(super) fn parse_seat(s: &str) -> Result<Seat, String> {
-    Seat::BOTH.into_iter().find(|seat| seat.name() == s).ok_or_else(|| format!("seat {s:?}: expected white or grey"))
 }
 
 /// The variant with `KEY=VALUE` switches applied; an unknown key or value is an error naming it.
@@ -104,6 +100,12 @@ pub(super) struct FilterArgs {
     seed: u64,
 }
 
+/// Limits on the filter's size and the grid: beyond them a fit would exhaust the memory or
+/// run for days.
+const MAX_PARTICLES: usize = 4096;
+const MAX_ISLANDS: usize = 256;
+const MAX_GRID: usize = 1001;
+
 /// The defaults of `fit` (particles, islands, grid points).
 pub(super) const FIT_DEFAULTS: (usize, usize, usize) = (64, 8, 25);
 /// The defaults of `fit-compare` and `fit-recovery`, which fit many times.
@@ -114,8 +116,14 @@ impl FilterArgs {
     pub(super) fn settings(&self, defaults: (usize, usize, usize)) -> anyhow::Result<(FilterSettings, usize)> {
         let (particles, islands, grid) =
             (self.particles.unwrap_or(defaults.0), self.islands.unwrap_or(defaults.1), self.grid.unwrap_or(defaults.2));
-        if islands < 2 {
-            anyhow::bail!("--islands {islands}: at least 2 (their spread is the standard error)");
+        if !(2..=MAX_ISLANDS).contains(&islands) {
+            anyhow::bail!("--islands {islands}: 2 to {MAX_ISLANDS} (their spread is the standard error)");
+        }
+        if particles > MAX_PARTICLES {
+            anyhow::bail!("--particles {particles}: at most {MAX_PARTICLES} (each holds an agent's model)");
+        }
+        if grid > MAX_GRID {
+            anyhow::bail!("--grid {grid}: at most {MAX_GRID} points");
         }
         if particles < islands || !particles.is_multiple_of(islands) {
             anyhow::bail!("--particles {particles}: expected a positive multiple of --islands {islands}");

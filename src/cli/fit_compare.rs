@@ -11,7 +11,7 @@ pub struct Args {
     #[arg(required = true)]
     bags: Vec<PathBuf>,
     /// The seat whose recorded moves are fitted (white or grey).
-    #[arg(long, value_parser = super::fit::parse_seat)]
+    #[arg(long, value_parser = super::parse_seat)]
     seat: Seat,
     /// Parameters each model estimates (as for `fit`).
     #[arg(long, default_value = "alpha", value_delimiter = ',')]

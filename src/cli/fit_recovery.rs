@@ -12,7 +12,7 @@ pub struct Args {
     #[arg(long)]
     config: PathBuf,
     /// The seat of the simulated participants (white or grey).
-    #[arg(long, value_parser = super::fit::parse_seat)]
+    #[arg(long, value_parser = super::parse_seat)]
     seat: Seat,
     /// Parameters drawn and fitted (comma-separated: alpha, beta, lambda, eta).
     #[arg(long, default_value = "alpha", value_delimiter = ',')]

@@ -30,6 +30,12 @@ mod study;
 mod summarize;
 
 use clap::{Parser, Subcommand};
+use interactive_inference::maze::Seat;
+
+/// A `--seat` value: white or grey.
+fn parse_seat(s: &str) -> Result<Seat, String> {
+    Seat::from_name(s).ok_or_else(|| format!("seat {s:?}: expected white or grey"))
+}
 use std::path::PathBuf;
 use std::process::ExitCode;
 

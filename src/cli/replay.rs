@@ -16,7 +16,7 @@ pub struct Args {
     topics: Vec<String>,
     /// Instead of republishing, play this seat's recorded actions (white or grey) into a
     /// live world, as that participant.
-    #[arg(long, value_parser = parse_seat)]
+    #[arg(long, value_parser = super::parse_seat)]
     seat: Option<Seat>,
     /// Start only once every replayed topic has this many matched readers.
     #[arg(long, default_value_t = 0, conflicts_with = "seat")]
@@ -27,10 +27,6 @@ pub struct Args {
     /// ROS arguments (`--ros-args -r …`), for remapping and namespaces.
     #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
     ros_args: Vec<String>,
-}
-
-fn parse_seat(s: &str) -> Result<Seat, String> {
-    Seat::BOTH.into_iter().find(|seat| seat.name() == s).ok_or_else(|| format!("seat {s:?}: expected white or grey"))
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {

@@ -13,7 +13,7 @@
 
 use super::draws::DrawSource;
 use super::records::StepRecord;
-use crate::engine::numeric::softmax;
+use crate::engine::numeric::{argmax, softmax};
 use crate::engine::{decide, Beliefs, Workspace};
 use crate::error::SimError;
 use crate::maze::model::{factor, modality};
@@ -201,8 +201,4 @@ impl AgentRuntime {
             .map(|j| j.own)
             .ok_or_else(|| SimError::Draw(format!("action {action} out of range")))
     }
-}
-
-fn argmax(v: &[f64]) -> usize {
-    v.iter().enumerate().fold(0, |best, (i, &x)| if x > v[best] { i } else { best })
 }

@@ -44,6 +44,11 @@ pub fn softmax_in_place(v: &mut [f64]) {
     }
 }
 
+/// The index of the first largest value (0 for an empty slice).
+pub fn argmax(v: &[f64]) -> usize {
+    v.iter().enumerate().fold(0, |best, (i, &x)| if x > v[best] { i } else { best })
+}
+
 /// The reference's categorical draw: the first index `i` with `r < Σ_{j≤i} p_j`, or `None`
 /// when the cumulative mass never exceeds `r` (e.g. an all-zero vector).
 pub fn first_index_below_cumsum(p: &[f64], r: f64) -> Option<usize> {

@@ -12,6 +12,7 @@ use super::filter::{session_likelihood, FilterSettings, SessionLikelihood};
 use super::params::FitParam;
 use super::record::SeatRecord;
 use crate::dyad::Experiment;
+use crate::engine::numeric::argmax;
 use crate::error::SimError;
 
 /// Half the 95% quantile of χ² with one degree of freedom.
@@ -114,16 +115,24 @@ pub fn fit(exp: &Experiment, record: &SeatRecord, spec: &FitSpec) -> Result<Fit,
     let mut problem = Problem { exp: exp.clone(), record, settings: spec.settings, evaluations: 0 };
     let sweeps = if spec.params.len() > 1 { 2 } else { 1 };
     let mut estimates: Vec<ParamEstimate> = Vec::new();
+    // The last profile's best point is where every parameter is at its estimate.
+    let mut at_estimates = None;
     for _ in 0..sweeps {
         estimates.clear();
         for &p in &spec.params {
-            let e = profile(&mut problem, p, spec.grid_points.max(3))?;
+            let (e, likelihood) = profile(&mut problem, p, spec.grid_points.max(3))?;
             problem.set(p, e.estimate);
             estimates.push(e);
+            at_estimates = Some(likelihood);
         }
     }
-    let best = session_likelihood(&problem.exp, record, &problem.settings)?;
-    problem.evaluations += 1;
+    let best = match at_estimates {
+        Some(likelihood) => likelihood,
+        None => {
+            problem.evaluations += 1;
+            session_likelihood(&problem.exp, record, &problem.settings)?
+        }
+    };
     let interval_method = match spec.params.len() {
         0 | 1 => IntervalMethod::Profile,
         _ => joint_intervals(&mut problem, &mut estimates, spec.grid_points.max(3), best.log_likelihood)?,
@@ -175,39 +184,53 @@ fn joint_intervals(
     Ok(IntervalMethod::Laplace)
 }
 
-/// One parameter's profile on its grid, the refined maximum and the interval.
-fn profile(problem: &mut Problem<'_>, p: FitParam, points: usize) -> Result<ParamEstimate, SimError> {
+/// One parameter's profile on its grid, the refined maximum and the interval, with the
+/// likelihood at the maximum.
+fn profile(
+    problem: &mut Problem<'_>,
+    p: FitParam,
+    points: usize,
+) -> Result<(ParamEstimate, SessionLikelihood), SimError> {
     let scale = p.scale();
     let (lo, hi) = (scale.to_search(p.range().0), scale.to_search(p.range().1));
     let h = (hi - lo) / (points - 1) as f64;
     let z: Vec<f64> = (0..points).map(|i| lo + h * i as f64).collect();
     let mut ll = Vec::with_capacity(points);
+    let mut best: Option<SessionLikelihood> = None;
     for &zi in &z {
-        ll.push(problem.at(p, scale.from_search(zi))?.log_likelihood);
+        let at = problem.at(p, scale.from_search(zi))?;
+        ll.push(at.log_likelihood);
+        // The first largest, as `argmax` picks it.
+        if best.as_ref().is_none_or(|b| at.log_likelihood > b.log_likelihood) {
+            best = Some(at);
+        }
     }
     let i = argmax(&ll);
+    let mut best = best.ok_or_else(|| SimError::Draw("an empty grid".into()))?;
     let (mut z_best, mut ll_best) = (z[i], ll[i]);
     if i > 0 && i + 1 < points {
         let curvature = ll[i + 1] - 2.0 * ll[i] + ll[i - 1];
         if curvature < 0.0 {
             let vertex = z[i] - 0.5 * h * (ll[i + 1] - ll[i - 1]) / curvature;
             let vertex = vertex.clamp(z[i - 1], z[i + 1]);
-            let at_vertex = problem.at(p, scale.from_search(vertex))?.log_likelihood;
-            if at_vertex > ll_best {
-                (z_best, ll_best) = (vertex, at_vertex);
+            let at_vertex = problem.at(p, scale.from_search(vertex))?;
+            if at_vertex.log_likelihood > ll_best {
+                (z_best, ll_best) = (vertex, at_vertex.log_likelihood);
+                best = at_vertex;
             }
         }
     }
     let threshold = ll_best - HALF_CHI2_95;
     let (ci_lo, open_lo) = crossing(&z, &ll, i, threshold, Side::Below);
     let (ci_hi, open_hi) = crossing(&z, &ll, i, threshold, Side::Above);
-    Ok(ParamEstimate {
+    let estimate = ParamEstimate {
         param: p,
         estimate: scale.from_search(z_best),
         ci95: (scale.from_search(ci_lo), scale.from_search(ci_hi)),
         open: (open_lo, open_hi),
         profile: z.iter().zip(&ll).map(|(&zi, &l)| (scale.from_search(zi), l)).collect(),
-    })
+    };
+    Ok((estimate, best))
 }
 
 #[derive(Clone, Copy)]
@@ -234,10 +257,6 @@ fn crossing(z: &[f64], ll: &[f64], i: usize, threshold: f64, side: Side) -> (f64
         j = next;
     }
     (z[j], true)
-}
-
-fn argmax(v: &[f64]) -> usize {
-    v.iter().enumerate().fold(0, |best, (i, &x)| if x > v[best] { i } else { best })
 }
 
 #[cfg(test)]
