@@ -39,7 +39,8 @@ def body(driver):
     # separate reads).
     d = driver.execute_script("return Object.assign({}, document.body.dataset);")
     return {"phase": d.get("phase"), "run": d.get("run"), "trial": d.get("trial"), "step": d.get("step"),
-            "cell": d.get("cell"), "partner-cell": d.get("partnerCell"), "practice": d.get("practice")}
+            "cell": d.get("cell"), "partner-cell": d.get("partnerCell"), "practice": d.get("practice"),
+            "practice-done": d.get("practiceDone")}
 
 
 def wait_for(driver, pred, timeout, what):
@@ -107,9 +108,11 @@ def main():
         state = wait_for(driver, lambda s: s["phase"] in ("practice", "your-move"), a.timeout, "practice")
         if state["phase"] == "practice":
             driver.find_element(By.ID, "begin").click()
-            # Practice: walk to the goal; the practice ends at its introduction again.
+            # Practice: walk to the goal; the practice ends at its introduction again, now saying
+            # it is over (until the server has answered the click, the page still shows the
+            # introduction as it was).
             while True:
-                state = wait_for(driver, lambda s: s["phase"] in ("your-move", "practice"), a.timeout, "a practice move")
+                state = wait_for(driver, lambda s: s["phase"] == "your-move" or (s["phase"] == "practice" and s["practice-done"] == "true"), a.timeout, "a practice move")
                 if state["phase"] == "practice":
                     break
                 key = key_for(layout, path, int(state["cell"]), goal)

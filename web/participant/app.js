@@ -92,6 +92,7 @@ function render() {
   b.dataset.cell = view.cell ?? "";
   b.dataset.partnerCell = view.partner_cell ?? "";
   b.dataset.practice = view.practice ? "true" : "false";
+  b.dataset.practiceDone = view.practice_done ? "true" : "false";
   document.getElementById("status").textContent = status();
   document.getElementById("instructions").hidden = view.phase !== "instructions";
   const practice = document.getElementById("practice");
