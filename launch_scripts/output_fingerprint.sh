@@ -10,7 +10,8 @@
 # Covers, for every config of config/ and several seeds: simulate's trials.csv, steps.jsonl,
 # first_step_values.csv and signalling_sweep.csv, manifest.json without its command and git
 # revision, the bag's MCAP bytes and metadata.yaml, analyze of the bag, summarize, the figures
-# of the full batch; plus policy-values and replay-trace of every golden trace. Offline only
+# of the full batch; plus policy-values and replay-trace of every golden trace; the fits
+# (fit, fit-compare, fit-recovery, small filters) of the Sim 1 and Sim 2 bags. Offline only
 # (no DDS).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -50,4 +51,22 @@ done
 for trace in tests/fixtures/trace_*.json; do
   "$bin" replay-trace "$trace" > "$out/replay_$(basename "$trace" .json).txt"
 done
+# The fits, on the default-seed bags written above (small filters, so that this stays quick).
+filter=(--particles 16 --islands 4 --grid 9)
+for name in sim1_leaderless sim2_leader_red; do
+  bag="$out/$name/seed_default/bag"
+  for seat in white grey; do
+    "$bin" fit "$bag" --seat "$seat" "${filter[@]}" --out "$out/fits/$name/$seat" >/dev/null
+  done
+  "$bin" fit "$bag" --seat white --params alpha,eta "${filter[@]}" --out "$out/fits/$name/alpha_eta" >/dev/null
+done
+"$bin" fit-compare "$out/sim2_leader_red/seed_default/bag" "$out/sim2_leader_red/seed_1/bag" --seat white \
+  "${filter[@]}" --out "$out/fits/compare" >/dev/null
+"$bin" fit-recovery --config config/sim2_leader_red.yaml --seat white --participants 3 "${filter[@]}" \
+  --out "$out/fits/recovery" >/dev/null
+# (the fits name the bags they read, under OUT_DIR: written as OUT)
+# (and recovery.json's wall-clock seconds: dropped)
+python3 -c 'import json,sys; p=sys.argv[1]; m=json.load(open(p)); m.pop("seconds"); json.dump(m, open(p, "w"), indent=1, sort_keys=True)' \
+  "$out/fits/recovery/recovery.json"
+find "$out/fits" -type f \( -name '*.json' -o -name '*.csv' -o -name '*.md' \) -exec sed -i "s#$out#OUT#g" {} +
 echo "fingerprint written to $out ($(find "$out" -type f | wc -l) files)"

@@ -3,7 +3,7 @@
 
 mod common;
 
-use interactive_inference::dyad::{Experiment, SeededDraws, Stream};
+use interactive_inference::dyad::{AgentMemos, Experiment, SeededDraws, Stream};
 use interactive_inference::fit::{
     fit, session_likelihood, FilterSettings, FitParam, FitSpec, RecordedTrial, SeatRecord,
 };
@@ -251,10 +251,37 @@ fn a_duplicated_agent_decides_as_the_original() {
     for input in before {
         original.on_input(input.clone()).unwrap();
     }
-    let mut copy = original.duplicate(original.draws().clone()).unwrap();
+    let mut copy = original.duplicate(original.draws().clone());
     let view = |replies: Vec<AgentReply>| format!("{replies:?}");
     for input in after {
         assert_eq!(view(copy.on_input(input.clone()).unwrap()), view(original.on_input(input.clone()).unwrap()));
+    }
+}
+
+/// Particles share their models and decisions through a memo (decision 0026): agents that
+/// build and decide through one memo, in both seats of both simulations, across the rebuilds
+/// and the follower's goal draws of 30 trials, reply exactly as an agent computing everything
+/// itself, and the memo was used (the second agent takes what the first computed).
+#[test]
+fn agents_sharing_a_memo_reply_as_an_agent_computing_everything() {
+    for name in ["sim1_leaderless.yaml", "sim2_leader_red.yaml"] {
+        let exp = experiment(name, 64.0);
+        for seat in Seat::BOTH {
+            let record = interactive_inference::fit::simulated_record(&exp, 1, seat).unwrap();
+            let memos = std::sync::Arc::new(AgentMemos::new(1 << 12, 1 << 15));
+            let agent = || AgentSeat::new(&exp, seat, (1, 1), SeededDraws::new(8, Stream::Seat(seat)));
+            let mut plain = agent();
+            let mut shared = [agent().with_memos(memos.clone()), agent().with_memos(memos.clone())];
+            let view = |replies: Vec<AgentReply>| format!("{replies:?}");
+            for input in record.inputs() {
+                let expected = view(plain.on_input(input.clone()).unwrap());
+                for agent in &mut shared {
+                    assert_eq!(view(agent.on_input(input.clone()).unwrap()), expected, "{name} {seat}");
+                }
+            }
+            let ((model_hits, _), (decision_hits, decisions)) = (memos.models.counts(), memos.decisions.counts());
+            assert!(model_hits >= 15 && decision_hits >= decisions, "{name} {seat}: {model_hits} {decision_hits}");
+        }
     }
 }
 

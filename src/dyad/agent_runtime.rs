@@ -12,9 +12,10 @@
 //! that owns the model can live side by side in a seat machine.
 
 use super::draws::DrawSource;
+use super::memo::Decider;
 use super::records::StepRecord;
 use crate::engine::numeric::{argmax, softmax};
-use crate::engine::{decide, Beliefs, Workspace};
+use crate::engine::Beliefs;
 use crate::error::SimError;
 use crate::maze::model::{factor, modality};
 use crate::maze::{AgentModel, Cell, JointAction, Move, Seat};
@@ -160,7 +161,7 @@ impl AgentRuntime {
         t: usize,
         horizon: usize,
         draws: &mut dyn DrawSource,
-        ws: &mut Workspace,
+        decider: &mut dyn Decider,
     ) -> Result<Move, SimError> {
         let model = &model.model;
         let input = crate::engine::StepInput {
@@ -170,7 +171,7 @@ impl AgentRuntime {
             previous: self.posterior.as_ref(),
             history: &self.history,
         };
-        let decision = decide(model, &input, ws);
+        let decision = decider.decide(model, &input);
         let action = draws.action(self.seat, t, &decision.action_marginal, model.default_action())?;
         let (state, observations) = (self.state, self.observations);
         if t + 1 < horizon {

@@ -5,10 +5,12 @@
 use super::belief_update::{update_belief, AgentOutcomeView};
 use super::draws::DrawSource;
 use super::experiment::{Experiment, NewBelief};
+use super::memo::{AgentMemos, ModelKey};
 use super::records::AgentTrial;
 use crate::error::SimError;
 use crate::maze::model::set_context_prior;
 use crate::maze::{build_agent_model, AgentModel, Context, Goal, Role, Seat};
+use std::sync::Arc;
 
 /// An agent's state between trials.
 #[derive(Debug)]
@@ -17,9 +19,10 @@ pub struct AgentSession {
     belief: Vec<f64>,
     built: Option<Built>,
     rebuilt: bool,
+    memos: Option<Arc<AgentMemos>>,
 }
 
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 struct Built {
     model: AgentModel,
     goal: Goal,
@@ -35,7 +38,15 @@ pub fn is_rebuild_trial(exp: &Experiment, trial: usize) -> bool {
 impl AgentSession {
     /// Before trial 1.
     pub fn new(exp: &Experiment, seat: Seat) -> Self {
-        Self { seat, belief: exp.agent(seat).initial_belief.to_vec(), built: None, rebuilt: false }
+        Self { seat, belief: exp.agent(seat).initial_belief.to_vec(), built: None, rebuilt: false, memos: None }
+    }
+
+    /// This session building its models through `memos`, shared with copies of this agent of
+    /// the same experiment and seat: a model another copy built from the same goal and belief
+    /// is taken from the memo (decision 0026).
+    pub fn with_memos(mut self, memos: Arc<AgentMemos>) -> Self {
+        self.memos = Some(memos);
+        self
     }
 
     /// Which seat.
@@ -72,7 +83,11 @@ impl AgentSession {
                     .map(|c| c.goals().0)
                     .ok_or_else(|| SimError::Draw("goal draw out of range".into()))?,
             };
-            let model = build_agent_model(&exp.maze, &exp.agent_build(seat, goal, &cb, &self.belief), &exp.variant)?;
+            let build = || build_agent_model(&exp.maze, &exp.agent_build(seat, goal, &cb, &cb), &exp.variant);
+            let model = match &self.memos {
+                Some(memos) => memos.models.get_or_compute(ModelKey::build(seat, goal, &cb), build)?,
+                None => build()?,
+            };
             self.built = Some(Built { model, goal, build_belief: cb });
         }
         self.rebuilt = rebuild;
@@ -82,24 +97,23 @@ impl AgentSession {
         Ok(())
     }
 
-    /// A copy of this session (a fit's particle that is resampled): the model is built again
-    /// from the goal and beliefs it was built from, with this trial's context prior, so the
-    /// copy decides as the original does.
-    pub fn duplicate(&self, exp: &Experiment) -> Result<Self, SimError> {
-        let built = match &self.built {
-            None => None,
-            Some(b) => {
-                let build = exp.agent_build(self.seat, b.goal, &b.build_belief, &self.belief);
-                let mut model = build_agent_model(&exp.maze, &build, &exp.variant)?;
-                model.model.set_ln_prior(
-                    crate::maze::model::factor::CONTEXT,
-                    b.model.model.ln_priors()[crate::maze::model::factor::CONTEXT].clone(),
-                )?;
-                model.priors = b.model.priors.clone();
-                Some(Built { model, goal: b.goal, build_belief: b.build_belief.clone() })
-            }
-        };
-        Ok(Self { seat: self.seat, belief: self.belief.clone(), built, rebuilt: self.rebuilt })
+    /// A copy of this session (a fit's particle that is resampled): the same model (a clone
+    /// shares its likelihoods and transitions), so the copy decides as the original does.
+    pub fn duplicate(&self) -> Self {
+        Self {
+            seat: self.seat,
+            belief: self.belief.clone(),
+            built: self.built.clone(),
+            rebuilt: self.rebuilt,
+            memos: self.memos.clone(),
+        }
+    }
+
+    /// The key of the current model within this experiment and seat (a [`super::DecisionMemo`]'s
+    /// name for it).
+    pub fn model_key(&self) -> Result<super::ModelKey, SimError> {
+        let built = self.built.as_ref().ok_or_else(|| SimError::Draw("no trial has begun".into()))?;
+        Ok(ModelKey::new(self.seat, built.goal, &built.build_belief, built.model.model.ln_priors()))
     }
 
     /// The goal the current model uses.

@@ -5,23 +5,25 @@ use super::options::{EngineOptions, PrecisionParams};
 use super::policy::PolicyTable;
 use super::transition::Transition;
 use crate::error::ModelError;
+use std::sync::Arc;
 
 /// Everything one agent's inference step reads: `A`, `B`, `ln C`, `ln D`, the policy library
-/// and the precision prior, checked for consistency.
-#[derive(Debug)]
+/// and the precision prior, checked for consistency. A clone shares the likelihoods and
+/// transitions (they never change) and owns the rest.
+#[derive(Debug, Clone)]
 pub struct GenerativeModel {
     parts: ModelParts,
 }
 
 /// The parts of a [`GenerativeModel`], checked for consistency by [`GenerativeModel::new`].
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct ModelParts {
     /// Number of states of every hidden factor.
     pub factor_sizes: Vec<usize>,
     /// `A_g`, one per outcome modality.
-    pub likelihoods: Vec<Box<dyn Likelihood>>,
+    pub likelihoods: Vec<Arc<dyn Likelihood>>,
     /// `B_f`, one per hidden factor.
-    pub transitions: Vec<Box<dyn Transition>>,
+    pub transitions: Vec<Arc<dyn Transition>>,
     /// `ln C_g`, one vector per modality.
     pub ln_preferences: Vec<Vec<f64>>,
     /// `ln D_f`, one vector per factor.
@@ -73,11 +75,11 @@ impl GenerativeModel {
         &self.parts.factor_sizes
     }
     /// `A_g`.
-    pub fn likelihoods(&self) -> &[Box<dyn Likelihood>] {
+    pub fn likelihoods(&self) -> &[Arc<dyn Likelihood>] {
         &self.parts.likelihoods
     }
     /// `B_f`.
-    pub fn transitions(&self) -> &[Box<dyn Transition>] {
+    pub fn transitions(&self) -> &[Arc<dyn Transition>] {
         &self.parts.transitions
     }
     /// `ln C_g`.

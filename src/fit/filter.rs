@@ -7,7 +7,10 @@
 //! the marginal likelihood, unbiased in the likelihood itself).
 //!
 //! The particles are split into independent islands; the islands' spread gives the estimate's
-//! Monte-Carlo standard error, and each island runs on its own thread.
+//! Monte-Carlo standard error, and each island runs on its own thread. The particles share
+//! one [`AgentMemos`]: particles whose draws led them to bit-identical inputs (every particle
+//! at a trial's first step while their beliefs agree, resampled copies until their draws
+//! part) build their model and compute their decision once (decision 0026).
 //!
 //! Draws: fit seed `s`, ChaCha20 key `seed_from_u64(s)`; island `b` (0-based) resamples from
 //! stream `(b + 1)·2³²` and its `k`-th particle (1-based, in creation order) draws from stream
@@ -16,7 +19,7 @@
 use super::forced_draws::{ForcedDraws, MoveChance};
 use super::record::SeatRecord;
 use crate::analysis::plan_classes;
-use crate::dyad::Experiment;
+use crate::dyad::{AgentMemos, Experiment};
 use crate::error::SimError;
 use crate::maze::model::factor;
 use crate::maze::{Cell, Move, PlanClass};
@@ -24,6 +27,10 @@ use crate::protocol::{AgentReply, AgentSeat, StepKey};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha20Rng;
 use std::sync::Arc;
+
+/// At most this many models and this many decisions are remembered per likelihood (a
+/// decision takes ~2 KB, a model shares its tables and is ~40 KB).
+const MEMO_CAPACITY: usize = 1 << 15;
 
 /// How the likelihood is estimated.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -111,11 +118,15 @@ pub fn session_likelihood(
     let islands = settings.islands.max(2);
     let per_island = (settings.particles / islands).max(1);
     let moves = Arc::new(record.moves());
+    let memo = Arc::new(AgentMemos::new(
+        (settings.particles * record.trials.len()).min(MEMO_CAPACITY),
+        (settings.particles * record.n_moves()).min(MEMO_CAPACITY),
+    ));
     let traces: Vec<Result<(Vec<IslandStep>, usize), SimError>> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..islands)
             .map(|b| {
-                let moves = Arc::clone(&moves);
-                scope.spawn(move || run_island(exp, record, moves, settings, b as u64, per_island))
+                let (moves, memo) = (Arc::clone(&moves), Arc::clone(&memo));
+                scope.spawn(move || run_island(exp, record, moves, memo, settings, b as u64, per_island))
             })
             .collect();
         handles
@@ -184,6 +195,7 @@ fn run_island(
     exp: &Experiment,
     record: &SeatRecord,
     moves: Arc<std::collections::BTreeMap<StepKey, Move>>,
+    memo: Arc<AgentMemos>,
     settings: &FilterSettings,
     b: u64,
     n: usize,
@@ -201,7 +213,7 @@ fn run_island(
     };
     for _ in 0..n {
         let draws = ForcedDraws::new(island.next_stream(settings.seed), Arc::clone(&moves), settings.lapse);
-        island.particles.push(AgentSeat::new(exp, record.seat, runs, draws));
+        island.particles.push(AgentSeat::new(exp, record.seat, runs, draws).with_memos(Arc::clone(&memo)));
     }
     let mut steps = Vec::with_capacity(record.n_moves());
     let mut log_z = 0.0;
@@ -291,7 +303,7 @@ impl Island<'_> {
         for (particle, count) in old.into_iter().zip(counts) {
             for _ in 1..count {
                 let draws = particle.draws().with_rng(self.next_stream(seed));
-                self.particles.push(particle.duplicate(draws)?);
+                self.particles.push(particle.duplicate(draws));
             }
             if count > 0 {
                 self.particles.push(particle);

@@ -11,6 +11,7 @@ use crate::engine::{
 };
 use crate::error::ModelError;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// Hidden-factor indices of a maze agent, in the code's order.
 pub mod factor {
@@ -142,7 +143,7 @@ pub struct AgentBuild<'a> {
 }
 
 /// A built agent model with its diagnostics.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct AgentModel {
     /// The engine model.
     pub model: GenerativeModel,
@@ -209,10 +210,10 @@ pub fn build_agent_model(
         // Raw A3 is all zeros in the control (`NoClue`); report the map the model uses.
         sal.kappa.iter_mut().flatten().flatten().for_each(|k| *k = 0.0);
     }
-    let likelihoods: Vec<Box<dyn Likelihood>> = vec![
-        Box::new(OwnPosition::new(n)),
-        Box::new(OtherPosition::new(&sal.val, variant.a2_wrong_mass)),
-        Box::new({
+    let likelihoods: Vec<Arc<dyn Likelihood>> = vec![
+        Arc::new(OwnPosition::new(n)),
+        Arc::new(OtherPosition::new(&sal.val, variant.a2_wrong_mass)),
+        Arc::new({
             let main = match variant.a3_own_salience {
                 CueOwnSalience::CodeQuirk => sal.xi_sharp.clone(),
                 CueOwnSalience::Unsharpened => sal.xi_att.clone(),
@@ -225,7 +226,7 @@ pub fn build_agent_model(
                 goals,
             )
         }),
-        Box::new(task_outcome(maze, build.role, build.goal)),
+        Arc::new(task_outcome(maze, build.role, build.goal)),
     ];
     let moves = maze.grid.move_table();
     let dest = |own: bool| -> Vec<Vec<usize>> {
@@ -236,10 +237,10 @@ pub fn build_agent_model(
             })
             .collect()
     };
-    let transitions: Vec<Box<dyn Transition>> = vec![
-        Box::new(MoveTransition::new(n, &dest(true))),
-        Box::new(MoveTransition::identity(N_CONTEXTS, N_JOINT)),
-        Box::new(MoveTransition::new(n, &dest(false))),
+    let transitions: Vec<Arc<dyn Transition>> = vec![
+        Arc::new(MoveTransition::new(n, &dest(true))),
+        Arc::new(MoveTransition::identity(N_CONTEXTS, N_JOINT)),
+        Arc::new(MoveTransition::new(n, &dest(false))),
     ];
     let (d_own, ln_own) = prior_from(&one_hot(n, build.own_start.index()));
     let (d_ctx, ln_ctx) = prior_from(build.prior_belief);

@@ -10,11 +10,12 @@ use super::messages::{SeatAction, StepState, TrialEnd, TrialKey};
 use super::seat_protocol::{SeatInput, SeatProtocol, SeatTurn, WorldSource};
 use crate::dyad::agent_runtime::{AgentRuntime, PartnerView};
 use crate::dyad::agent_session::{is_rebuild_trial, AgentSession};
-use crate::dyad::{AgentTrial, DrawSource, Experiment, StepRecord};
+use crate::dyad::{AgentMemos, AgentTrial, Decider, DrawSource, Experiment, Memoised, ModelKey, StepRecord};
 use crate::engine::Workspace;
 use crate::error::SimError;
 use crate::maze::model::factor;
 use crate::maze::{Goal, JointAction, Seat};
+use std::sync::Arc;
 
 /// What the agent did with an input, in order.
 #[derive(Debug, Clone)]
@@ -65,6 +66,9 @@ pub struct AgentSeat<'e, D> {
     next_trial: u32,
     playing: Option<Playing>,
     ws: Workspace,
+    /// Models and decisions shared with other copies of this agent, and the current model's
+    /// key.
+    memo: Option<(Arc<AgentMemos>, Option<ModelKey>)>,
 }
 
 impl<'e, D: DrawSource> AgentSeat<'e, D> {
@@ -80,7 +84,19 @@ impl<'e, D: DrawSource> AgentSeat<'e, D> {
             next_trial: 1,
             playing: None,
             ws: Workspace::default(),
+            memo: None,
         }
+    }
+
+    /// This agent building and deciding through `memos`, which it shares with copies of
+    /// itself of the same experiment and seat (a fit's particles): a model or a decision whose
+    /// inputs another copy already met is taken from the memo, not computed again (decision
+    /// 0026).
+    pub fn with_memos(mut self, memos: Arc<AgentMemos>) -> Self {
+        self.session = self.session.with_memos(Arc::clone(&memos));
+        let key = self.session.model_key().ok();
+        self.memo = Some((memos, key));
+        self
     }
 
     /// The seat.
@@ -94,20 +110,21 @@ impl<'e, D: DrawSource> AgentSeat<'e, D> {
     }
 
     /// A copy of this agent where it is, drawing from `draws` from now on (a fit's particle
-    /// that is resampled, `fit::filter`). The copy gets a model built again from what the
-    /// original's was built from, so it decides as the original would with the same draws.
-    pub fn duplicate(&self, draws: D) -> Result<Self, SimError> {
-        Ok(Self {
+    /// that is resampled, `fit::filter`). The copy has the original's model (sharing its
+    /// tables), so it decides as the original would with the same draws.
+    pub fn duplicate(&self, draws: D) -> Self {
+        Self {
             exp: self.exp,
             seat: self.seat,
             draws,
             protocol: self.protocol.clone(),
-            session: self.session.duplicate(self.exp)?,
+            session: self.session.duplicate(),
             session_run: self.session_run,
             next_trial: self.next_trial,
             playing: self.playing.clone(),
             ws: Workspace::default(),
-        })
+            memo: self.memo.clone(),
+        }
     }
 
     /// The session's last trial has ended.
@@ -154,7 +171,11 @@ impl<'e, D: DrawSource> AgentSeat<'e, D> {
         let exp = self.exp;
         if key.run != self.session_run {
             self.session_run = key.run;
-            self.session = AgentSession::new(exp, self.seat);
+            let fresh = AgentSession::new(exp, self.seat);
+            self.session = match &self.memo {
+                Some((memos, _)) => fresh.with_memos(Arc::clone(memos)),
+                None => fresh,
+            };
             self.draws.begin_run(key.run as usize)?;
             self.next_trial = 1;
         }
@@ -175,6 +196,9 @@ impl<'e, D: DrawSource> AgentSeat<'e, D> {
         prior.iter_mut().zip(self.session.belief()).for_each(|(p, b)| *p = *b);
         let own = exp.agent(self.seat).start;
         let runtime = AgentRuntime::new(self.seat, model, own, exp.agent(self.seat.other()).start);
+        if let Some((_, key)) = &mut self.memo {
+            *key = Some(self.session.model_key()?);
+        }
         self.playing = Some(Playing { key, runtime, rebuilt, goal, prior });
         Ok(())
     }
@@ -203,7 +227,15 @@ impl<'e, D: DrawSource> AgentSeat<'e, D> {
             let view = PartnerView { partner_move, partner_observation: cell(&state.observed, partner)? };
             playing.runtime.exchange(model, t, view, &mut self.draws)?;
         }
-        playing.runtime.act(model, t, exp.horizon(), &mut self.draws, &mut self.ws)?;
+        let mut memoised;
+        let decider: &mut dyn Decider = match &self.memo {
+            Some((memos, Some(key))) => {
+                memoised = Memoised { memo: &memos.decisions, key, ws: &mut self.ws };
+                &mut memoised
+            }
+            _ => &mut self.ws,
+        };
+        playing.runtime.act(model, t, exp.horizon(), &mut self.draws, decider)?;
         let record =
             playing.runtime.steps().last().cloned().ok_or_else(|| SimError::Draw("no step recorded".into()))?;
         let joint = JointAction::from_index(record.action).unwrap_or(JointAction::WAIT);
