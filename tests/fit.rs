@@ -3,7 +3,7 @@
 
 mod common;
 
-use interactive_inference::dyad::{AgentMemos, Experiment, SeededDraws, Stream};
+use interactive_inference::dyad::{AgentMemos, Experiment, SeededDraws, Stream, TableMemos};
 use interactive_inference::fit::{
     fit, session_likelihood, FilterSettings, FitParam, FitSpec, RecordedTrial, SeatRecord,
 };
@@ -268,7 +268,8 @@ fn agents_sharing_a_memo_reply_as_an_agent_computing_everything() {
         let exp = experiment(name, 64.0);
         for seat in Seat::BOTH {
             let record = interactive_inference::fit::simulated_record(&exp, 1, seat).unwrap();
-            let memos = std::sync::Arc::new(AgentMemos::new(1 << 12, 1 << 15));
+            let tables = std::sync::Arc::new(TableMemos::new(1 << 12, 1 << 15));
+            let memos = std::sync::Arc::new(AgentMemos::new(1 << 15, tables.clone()));
             let agent = || AgentSeat::new(&exp, seat, (1, 1), SeededDraws::new(8, Stream::Seat(seat)));
             let mut plain = agent();
             let mut shared = [agent().with_memos(memos.clone()), agent().with_memos(memos.clone())];
@@ -279,7 +280,7 @@ fn agents_sharing_a_memo_reply_as_an_agent_computing_everything() {
                     assert_eq!(view(agent.on_input(input.clone()).unwrap()), expected, "{name} {seat}");
                 }
             }
-            let ((model_hits, _), (decision_hits, decisions)) = (memos.models.counts(), memos.decisions.counts());
+            let ((model_hits, _), (decision_hits, decisions)) = (tables.models.counts(), memos.decisions.counts());
             assert!(model_hits >= 15 && decision_hits >= decisions, "{name} {seat}: {model_hits} {decision_hits}");
         }
     }

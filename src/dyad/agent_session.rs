@@ -85,7 +85,12 @@ impl AgentSession {
             };
             let build = || build_agent_model(&exp.maze, &exp.agent_build(seat, goal, &cb, &cb), &exp.variant);
             let model = match &self.memos {
-                Some(memos) => memos.models.get_or_compute(ModelKey::build(seat, goal, &cb), build)?,
+                Some(memos) => {
+                    let mut model = memos.tables.models.get_or_compute(ModelKey::build(seat, goal, &cb), build)?;
+                    // Remembered by a fit's likelihood at other parameters, perhaps.
+                    model.model.set_precision(exp.agent(seat).precision)?;
+                    model
+                }
                 None => build()?,
             };
             self.built = Some(Built { model, goal, build_belief: cb });

@@ -19,6 +19,6 @@ pub use agent_session::{is_rebuild_trial, AgentSession};
 pub use belief_update::{admissible, initial_belief, update_belief, AgentOutcomeView, BetweenTrialParams};
 pub use draws::{categorical, stream, DrawSource, SeededDraws, Stream};
 pub use experiment::{AgentSetup, ChangeOfMind, Experiment, NewBelief};
-pub use memo::{AgentMemos, Decider, DecisionMemo, Memo, Memoised, ModelKey};
+pub use memo::{AgentMemos, Decider, DecisionMemo, Memo, Memoised, ModelKey, TableMemos, ValuesMemo};
 pub use records::{AgentTrial, StepRecord, TrialPlay, TrialRecord, TrialResult};
 pub use world::World;

@@ -6,6 +6,7 @@
 use crate::engine::Decision;
 use crate::maze::salience::SalienceTables;
 use crate::maze::{Cell, Context, Goal};
+use std::sync::Arc;
 
 /// Everything recorded about one agent's step (the fixture's step object).
 #[derive(Debug, Clone, PartialEq)]
@@ -27,7 +28,7 @@ pub struct StepRecord {
     /// Distribution the exchange resampled the private other position from.
     pub exchange_distribution: Option<Vec<f64>>,
     /// The engine's output.
-    pub decision: Decision,
+    pub decision: Arc<Decision>,
     /// Sampled joint action (0-based).
     pub action: usize,
     /// Process states for the next step (before the next exchange); `None` at the horizon.
@@ -87,8 +88,8 @@ pub struct AgentTrial {
     pub priors: Vec<Vec<f64>>,
     /// `ln C_g` of the model.
     pub ln_preferences: Vec<Vec<f64>>,
-    /// Salience tables, on rebuild trials.
-    pub salience: Option<SalienceTables>,
+    /// Salience tables, on rebuild trials (shared with the model they were built for).
+    pub salience: Option<Arc<SalienceTables>>,
     /// Private "true" context.
     pub true_context: Context,
     /// Belief handed to the next trial.

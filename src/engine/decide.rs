@@ -49,9 +49,22 @@ pub struct Decision {
 /// Runs one full step: state estimation, policy values, precision, policy posterior and
 /// action marginal.
 pub fn decide(model: &GenerativeModel, input: &StepInput<'_>, ws: &mut Workspace) -> Decision {
+    decide_with_values(model, input, &mut |posterior, allowed| {
+        evaluate_policies(model, posterior, input.t, allowed, ws)
+    })
+}
+
+/// [`decide`] with the policy values (Eq. 4) of the step's posterior and allowed policies
+/// taken from `values_of`, which must return what [`evaluate_policies`] would (a memo of them:
+/// they do not depend on the precision prior, decision 0026).
+pub fn decide_with_values(
+    model: &GenerativeModel,
+    input: &StepInput<'_>,
+    values_of: &mut dyn FnMut(&Beliefs, &[usize]) -> Vec<PolicyValue>,
+) -> Decision {
     let posterior = estimate_states(model, input);
     let allowed = allowed_policies(model, input);
-    let values = evaluate_policies(model, &posterior, input.t, &allowed, ws);
+    let values = values_of(&posterior, &allowed);
     let g: Vec<f64> = values.iter().map(|v| v.g).collect();
     let (pi, precision, precision_trace) = precision_iterations(model, &g);
     let mut action_marginal = vec![0.0; model.n_actions()];

@@ -40,6 +40,14 @@ pub struct ModelParts {
     pub options: EngineOptions,
 }
 
+fn check_precision(p: &PrecisionParams) -> Result<(), ModelError> {
+    if p.alpha > 0.0 && p.beta > 0.0 && (0.0..=1.0).contains(&p.lambda) {
+        Ok(())
+    } else {
+        Err(ModelError::Invalid("precision needs α > 0, β > 0, 0 ≤ λ ≤ 1".into()))
+    }
+}
+
 impl GenerativeModel {
     /// Validates sizes and assembles the model.
     pub fn new(parts: ModelParts) -> Result<Self, ModelError> {
@@ -63,10 +71,7 @@ impl GenerativeModel {
         if p.default_action >= p.n_actions {
             return Err(ModelError::Invalid("default action out of range".into()));
         }
-        let pr = p.precision;
-        if !(pr.alpha > 0.0 && pr.beta > 0.0 && (0.0..=1.0).contains(&pr.lambda)) {
-            return Err(ModelError::Invalid("precision needs α > 0, β > 0, 0 ≤ λ ≤ 1".into()));
-        }
+        check_precision(&p.precision)?;
         Ok(Self { parts })
     }
 
@@ -89,6 +94,12 @@ impl GenerativeModel {
     /// `ln D_f`.
     pub fn ln_priors(&self) -> &[Vec<f64>] {
         &self.parts.ln_priors
+    }
+    /// Replaces the precision prior (a fit's parameters α, β, λ; the tables do not read it).
+    pub fn set_precision(&mut self, precision: PrecisionParams) -> Result<(), ModelError> {
+        check_precision(&precision)?;
+        self.parts.precision = precision;
+        Ok(())
     }
     /// Replaces `ln D_f` of one factor (the context prior changes every trial, MODEL.md §9.1).
     pub fn set_ln_prior(&mut self, factor: usize, ln_prior: Vec<f64>) -> Result<(), ModelError> {

@@ -8,12 +8,14 @@
 //! Laplace approximation's ([`super::laplace`]), or, where the Hessian is not negative
 //! definite, each parameter's profile with the others at their estimates (said so).
 
-use super::filter::{session_likelihood, FilterSettings, SessionLikelihood};
+use super::filter::{session_likelihood_sharing, table_memos, FilterSettings, SessionLikelihood};
 use super::params::FitParam;
 use super::record::SeatRecord;
 use crate::dyad::Experiment;
+use crate::dyad::TableMemos;
 use crate::engine::numeric::argmax;
 use crate::error::SimError;
+use std::sync::Arc;
 
 /// Half the 95% quantile of χ² with one degree of freedom.
 pub const HALF_CHI2_95: f64 = 1.920_729_410_347_062;
@@ -93,6 +95,9 @@ struct Problem<'a> {
     record: &'a SeatRecord,
     settings: FilterSettings,
     evaluations: usize,
+    /// Models and policy values shared by every likelihood of this fit: they differ only in
+    /// the fitted parameters, which neither reads (decision 0026).
+    tables: Arc<TableMemos>,
 }
 
 impl Problem<'_> {
@@ -102,8 +107,12 @@ impl Problem<'_> {
 
     fn at(&mut self, p: FitParam, x: f64) -> Result<SessionLikelihood, SimError> {
         self.set(p, x);
+        self.likelihood()
+    }
+
+    fn likelihood(&mut self) -> Result<SessionLikelihood, SimError> {
         self.evaluations += 1;
-        session_likelihood(&self.exp, self.record, &self.settings)
+        session_likelihood_sharing(&self.exp, self.record, &self.settings, &self.tables)
     }
 }
 
@@ -112,7 +121,8 @@ pub fn fit(exp: &Experiment, record: &SeatRecord, spec: &FitSpec) -> Result<Fit,
     if record.n_moves() == 0 {
         return Err(SimError::Draw(format!("the {} seat made no recorded move to fit", record.seat)));
     }
-    let mut problem = Problem { exp: exp.clone(), record, settings: spec.settings, evaluations: 0 };
+    let mut problem =
+        Problem { exp: exp.clone(), record, settings: spec.settings, evaluations: 0, tables: table_memos() };
     let sweeps = if spec.params.len() > 1 { 2 } else { 1 };
     let mut estimates: Vec<ParamEstimate> = Vec::new();
     // The last profile's best point is where every parameter is at its estimate.
@@ -128,10 +138,7 @@ pub fn fit(exp: &Experiment, record: &SeatRecord, spec: &FitSpec) -> Result<Fit,
     }
     let best = match at_estimates {
         Some(likelihood) => likelihood,
-        None => {
-            problem.evaluations += 1;
-            session_likelihood(&problem.exp, record, &problem.settings)?
-        }
+        None => problem.likelihood()?,
     };
     let interval_method = match spec.params.len() {
         0 | 1 => IntervalMethod::Profile,
@@ -167,8 +174,7 @@ fn joint_intervals(
         for (&p, &zi) in params.iter().zip(point) {
             problem.set(p, p.scale().from_search(zi));
         }
-        problem.evaluations += 1;
-        Ok(session_likelihood(&problem.exp, problem.record, &problem.settings)?.log_likelihood)
+        Ok(problem.likelihood()?.log_likelihood)
     };
     let intervals = super::laplace::laplace_intervals(&mut f, &z, &h, f0)?;
     for (e, &zi) in estimates.iter().zip(&z) {

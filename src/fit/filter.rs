@@ -10,7 +10,8 @@
 //! Monte-Carlo standard error, and each island runs on its own thread. The particles share
 //! one [`AgentMemos`]: particles whose draws led them to bit-identical inputs (every particle
 //! at a trial's first step while their beliefs agree, resampled copies until their draws
-//! part) build their model and compute their decision once (decision 0026).
+//! part) compute their decision once, and the likelihoods of one fit share the models and the
+//! policy values of the steps they have in common (decision 0026).
 //!
 //! Draws: fit seed `s`, ChaCha20 key `seed_from_u64(s)`; island `b` (0-based) resamples from
 //! stream `(b + 1)·2³²` and its `k`-th particle (1-based, in creation order) draws from stream
@@ -19,7 +20,7 @@
 use super::forced_draws::{ForcedDraws, MoveChance};
 use super::record::SeatRecord;
 use crate::analysis::plan_classes;
-use crate::dyad::{AgentMemos, Experiment};
+use crate::dyad::{AgentMemos, Experiment, TableMemos};
 use crate::error::SimError;
 use crate::maze::model::factor;
 use crate::maze::{Cell, Move, PlanClass};
@@ -28,9 +29,13 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha20Rng;
 use std::sync::Arc;
 
-/// At most this many models and this many decisions are remembered per likelihood (a
-/// decision takes ~2 KB, a model shares its tables and is ~40 KB).
+/// At most this many decisions are remembered per likelihood (~2 KB each).
 const MEMO_CAPACITY: usize = 1 << 15;
+
+/// At most this many models (~150 KB each) and steps' policy values (~1.5 KB each with the
+/// key) are remembered per fit.
+const MODELS_CAPACITY: usize = 1 << 10;
+const VALUES_CAPACITY: usize = 1 << 16;
 
 /// How the likelihood is estimated.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -115,13 +120,30 @@ pub fn session_likelihood(
     record: &SeatRecord,
     settings: &FilterSettings,
 ) -> Result<SessionLikelihood, SimError> {
+    session_likelihood_sharing(exp, record, settings, &table_memos())
+}
+
+/// Memos of models and policy values for the likelihoods of one fit
+/// ([`session_likelihood_sharing`]).
+pub fn table_memos() -> Arc<TableMemos> {
+    Arc::new(TableMemos::new(MODELS_CAPACITY, VALUES_CAPACITY))
+}
+
+/// [`session_likelihood`] with the models and policy values shared through `tables` with the other
+/// likelihoods of one fit: experiments that differ from `exp` only in α, β, λ, η or the lapse,
+/// for the same seat (neither reads them; decision 0026). The result is the one
+/// [`session_likelihood`] returns.
+pub fn session_likelihood_sharing(
+    exp: &Experiment,
+    record: &SeatRecord,
+    settings: &FilterSettings,
+    tables: &Arc<TableMemos>,
+) -> Result<SessionLikelihood, SimError> {
     let islands = settings.islands.max(2);
     let per_island = (settings.particles / islands).max(1);
     let moves = Arc::new(record.moves());
-    let memo = Arc::new(AgentMemos::new(
-        (settings.particles * record.trials.len()).min(MEMO_CAPACITY),
-        (settings.particles * record.n_moves()).min(MEMO_CAPACITY),
-    ));
+    let memo =
+        Arc::new(AgentMemos::new((settings.particles * record.n_moves()).min(MEMO_CAPACITY), Arc::clone(tables)));
     let traces: Vec<Result<(Vec<IslandStep>, usize), SimError>> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..islands)
             .map(|b| {

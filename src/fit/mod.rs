@@ -30,7 +30,9 @@ pub mod simulated;
 pub use baseline::{fit_baseline, BaselineFit};
 pub use compare::{compare, winner, ModelScore, MODELS};
 pub use estimate::{fit, Fit, FitSpec, IntervalMethod, ParamEstimate};
-pub use filter::{session_likelihood, FilterSettings, MoveScore, SessionLikelihood};
+pub use filter::{
+    session_likelihood, session_likelihood_sharing, table_memos, FilterSettings, MoveScore, SessionLikelihood,
+};
 pub use params::{FitParam, Scale};
 pub use record::{RecordedTrial, SeatRecord};
 pub use recovery::{recover, stats, truth_range, RecoveryRow, RecoveryStats};

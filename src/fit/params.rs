@@ -100,7 +100,10 @@ impl FitParam {
         }
     }
 
-    /// Sets it to `x`.
+    /// Sets it to `x`. None of them reaches a model's tables or a step's policy values (the
+    /// precision prior, the between-trial update and the lapse act after them), which is what
+    /// lets the likelihoods of one fit share those values (decision 0026): a parameter that did
+    /// would need its value in the values' key.
     pub fn set(self, exp: &mut Experiment, seat: Seat, settings: &mut FilterSettings, x: f64) {
         let precision = &mut exp.agents[seat.index()].precision;
         match self {

@@ -147,8 +147,8 @@ pub struct AgentBuild<'a> {
 pub struct AgentModel {
     /// The engine model.
     pub model: GenerativeModel,
-    /// Salience tables of this build.
-    pub salience: SalienceTables,
+    /// Salience tables of this build (shared by the model's clones).
+    pub salience: Arc<SalienceTables>,
     /// Normalised priors `D_f`.
     pub priors: Vec<Vec<f64>>,
     /// The agent's private "true" context (BB for blue, RR for red).
@@ -265,7 +265,7 @@ pub fn build_agent_model(
     })?;
     Ok(AgentModel {
         model,
-        salience: sal,
+        salience: Arc::new(sal),
         priors: vec![d_own, d_ctx, d_other],
         true_context: build.goal.shared_context(),
     })

@@ -230,7 +230,7 @@ impl<'e, D: DrawSource> AgentSeat<'e, D> {
         let mut memoised;
         let decider: &mut dyn Decider = match &self.memo {
             Some((memos, Some(key))) => {
-                memoised = Memoised { memo: &memos.decisions, key, ws: &mut self.ws };
+                memoised = Memoised { memos, key, ws: &mut self.ws };
                 &mut memoised
             }
             _ => &mut self.ws,
