@@ -1,9 +1,14 @@
 //! Fit speed (issue 12): the log-likelihood of one 30-trial session (Sim 2, the white leader)
-//! with 2 particles (the cost per particle) and with the default 64, and one full fit of α with
-//! the defaults (25 grid points). The filter's islands run on threads; each line gives the wall
-//! time and the process's CPU time. Run with `cargo bench --bench fit`.
+//! with 2 particles (the cost per particle) and with the default 64, alone; one full fit of α
+//! with the defaults (25 grid points), whose likelihoods share models and policy values
+//! (decision 0026), and the mean likelihood within it; the 100-participant recovery of α with
+//! `fit-recovery`'s defaults (32 particles, 17 grid points). The filter's islands run on
+//! threads; each line gives the wall time and the process's CPU time (CPU time is the time on
+//! one core). Run with `cargo bench --bench fit`.
 
-use interactive_inference::fit::{fit, session_likelihood, simulated_record, FilterSettings, FitParam, FitSpec};
+use interactive_inference::fit::{
+    fit, recover, session_likelihood, simulated_record, stats, truth_range, FilterSettings, FitParam, FitSpec,
+};
 use interactive_inference::maze::Seat;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -40,7 +45,23 @@ fn main() {
     });
     println!("  = {:.3} ± {:.3}, {} resamplings", ll.log_likelihood, ll.std_error, ll.resamplings);
     let spec = FitSpec { params: vec![FitParam::Alpha], grid_points: 25, settings: FilterSettings::default() };
+    let (wall, cpu) = (Instant::now(), cpu_time());
     let f = timed("fit of alpha, 25 grid points, 64 particles", 1, || fit(&exp, &record, &spec).expect("fit"));
+    let per = |d: Duration| d.as_secs_f64() * 1e3 / f.evaluations as f64;
+    println!(
+        "log-likelihood within that fit (mean of {}): {:.1} ms wall, {:.1} ms CPU",
+        f.evaluations,
+        per(wall.elapsed()),
+        per(cpu_time() - cpu)
+    );
     let e = &f.estimates[0];
-    println!("  alpha = {:.2} (95% {:.2} .. {:.2}), {} evaluations", e.estimate, e.ci95.0, e.ci95.1, f.evaluations);
+    println!("  alpha = {:.2} (95% {:.2} .. {:.2})", e.estimate, e.ci95.0, e.ci95.1);
+    let settings = FilterSettings { particles: 32, islands: 4, ..FilterSettings::default() };
+    let spec = FitSpec { params: vec![FitParam::Alpha], grid_points: 17, settings };
+    let ranges = [(FitParam::Alpha, truth_range(FitParam::Alpha, None))];
+    let rows = timed("recovery of alpha, 100 participants, 32 particles, 17 grid points", 1, || {
+        recover(&exp, Seat::White, &ranges, 100, 1, &spec, |_| {}).expect("recovery")
+    });
+    let r = stats(&rows, FitParam::Alpha);
+    println!("  r = {:.3}, coverage {:.0}%", r.correlation, r.coverage * 100.0);
 }
