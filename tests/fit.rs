@@ -5,7 +5,8 @@ mod common;
 
 use interactive_inference::dyad::{AgentMemos, Experiment, SeededDraws, Stream, TableMemos};
 use interactive_inference::fit::{
-    fit, session_likelihood, FilterSettings, FitParam, FitSpec, RecordedTrial, SeatRecord,
+    fit, session_likelihood, session_likelihood_sharing, table_memos, FilterSettings, FitParam, FitSpec, RecordedTrial,
+    SeatRecord,
 };
 use interactive_inference::maze::{Move, Seat};
 use interactive_inference::protocol::{
@@ -116,6 +117,38 @@ fn the_likelihood_estimate_agrees_with_a_large_filter_and_its_error_is_calibrate
     );
     // The same seed gives the same estimate, whatever the threads did.
     assert_eq!(session_likelihood(&exp, &record, &settings(32, 4, 1)).unwrap(), small[0]);
+}
+
+/// The likelihoods of one fit share models and policy values (decision 0026): a likelihood
+/// computed with memos that likelihoods at other values of every fitted parameter filled
+/// (α, β, λ, η, the lapse), in both seats of both simulations, equals the one computed alone,
+/// and the memos were used.
+#[test]
+fn a_likelihood_sharing_a_fits_memos_equals_the_one_computed_alone() {
+    for name in ["sim1_leaderless.yaml", "sim2_leader_red.yaml"] {
+        let mut exp = experiment(name, 64.0);
+        exp.trials = 8;
+        for seat in Seat::BOTH {
+            let record = interactive_inference::fit::simulated_record(&exp, 1, seat).unwrap();
+            let at = settings(16, 4, 5);
+            let alone = session_likelihood(&exp, &record, &at).unwrap();
+            let tables = table_memos();
+            let mut other = exp.clone();
+            let mut other_at = at;
+            for (p, x) in [(FitParam::Alpha, 9.0), (FitParam::Beta, 1.0), (FitParam::Lambda, 0.6), (FitParam::Eta, 3.0)]
+            {
+                p.set(&mut other, seat, &mut other_at, x);
+            }
+            other_at.lapse = 0.2;
+            session_likelihood_sharing(&other, &record, &other_at, &tables).unwrap();
+            let (filled_values, filled_models) = (tables.values.counts(), tables.models.counts());
+            let shared = session_likelihood_sharing(&exp, &record, &at, &tables).unwrap();
+            assert_eq!(shared, alone, "{name} {seat}");
+            let hits = |now: (usize, usize), before: (usize, usize)| now.0 - before.0;
+            assert!(hits(tables.values.counts(), filled_values) > 0, "{name} {seat}: no policy values shared");
+            assert!(hits(tables.models.counts(), filled_models) > 0, "{name} {seat}: no model shared");
+        }
+    }
 }
 
 /// The model explains its own agent's moves far better than a walker's: the walker's moves
