@@ -14,7 +14,7 @@
 //! [`Transition::control_key`]: super::Transition::control_key
 //! [`Likelihood::summarise`]: super::Likelihood::summarise
 
-use super::likelihood::risk_of;
+use super::likelihood::{risk_of, Predicted};
 use super::model::GenerativeModel;
 use super::options::EfeTerms;
 use super::values::{Beliefs, PolicyValue};
@@ -117,7 +117,9 @@ pub fn evaluate_policies(
     let full = model.options().efe == EfeTerms::Full;
     let mut previous: Option<&[usize]> = None;
     let mut beliefs: Vec<&[f64]> = Vec::with_capacity(n_f);
-    let mut summaries: Vec<&[f64]> = Vec::with_capacity(n_f);
+    let mut masses: Vec<f64> = Vec::with_capacity(n_f);
+    // `summaries[g * n_f + f]`: modality g's summary of factor f.
+    let mut summaries: Vec<&[f64]> = Vec::with_capacity(n_g * n_f);
     for &i in &order {
         let suffix = suffix_of(policies[i]);
         let shared = previous.map_or(0, |p| p.iter().zip(suffix).take_while(|(a, b)| a == b).count());
@@ -125,11 +127,16 @@ pub fn evaluate_policies(
             let nodes = &ws.paths[(i * depth + d) * n_f..(i * depth + d + 1) * n_f];
             beliefs.clear();
             beliefs.extend(nodes.iter().zip(&ws.factors).map(|(&n, tr)| tr.belief(n)));
+            masses.clear();
+            masses.extend(nodes.iter().zip(&ws.factors).map(|(&n, tr)| tr.mass[n as usize]));
+            summaries.clear();
+            for g in 0..n_g {
+                summaries.extend(nodes.iter().zip(&ws.factors).map(|(&n, tr)| tr.summary(g, n)));
+            }
             let (mut risk, mut amb) = (0.0, 0.0);
             for (g, (a, q)) in model.likelihoods().iter().zip(ws.q.iter_mut()).enumerate() {
-                summaries.clear();
-                summaries.extend(nodes.iter().zip(&ws.factors).map(|(&n, tr)| tr.summary(g, n)));
-                let (r, neg_entropy) = a.expected_terms(&beliefs, &summaries, &model.ln_preferences()[g], q);
+                let x = Predicted { beliefs: &beliefs, masses: &masses, summaries: &summaries[g * n_f..(g + 1) * n_f] };
+                let (r, neg_entropy) = a.expected_terms(&x, &model.ln_preferences()[g], q);
                 risk += r;
                 if full {
                     amb -= neg_entropy;

@@ -51,12 +51,25 @@ pub trait Likelihood: Send + Sync + Debug {
     fn summarise(&self, _factor: usize, _x: &[f64], _out: &mut [f64]) {}
 
     /// The risk `Σ_o q (ln(q + 1e-16) − ln C)` and the negative ambiguity of the predicted
-    /// outcome, from the beliefs and their summaries (empty slices where none). `q` is scratch
-    /// of length `n_outcomes`.
-    fn expected_terms(&self, beliefs: &[&[f64]], _summaries: &[&[f64]], ln_c: &[f64], q: &mut [f64]) -> (f64, f64) {
-        let neg_entropy = self.predict(beliefs, q);
+    /// outcome, from the predicted beliefs, their masses and summaries. `q` is scratch of
+    /// length `n_outcomes`.
+    fn expected_terms(&self, x: &Predicted<'_>, ln_c: &[f64], q: &mut [f64]) -> (f64, f64) {
+        let neg_entropy = self.predict(x.beliefs, q);
         (risk_of(q, ln_c), neg_entropy)
     }
+}
+
+/// One step of one policy's prediction as the engine hands it to a likelihood: every
+/// factor's predicted belief, its mass (`numeric::sum` of it, bit for bit what a likelihood
+/// would compute) and this likelihood's summary of it (empty where none).
+#[derive(Debug, Clone, Copy)]
+pub struct Predicted<'a> {
+    /// Predicted belief of every factor.
+    pub beliefs: &'a [&'a [f64]],
+    /// `numeric::sum` of every belief.
+    pub masses: &'a [f64],
+    /// [`Likelihood::summarise`] of every factor's belief.
+    pub summaries: &'a [&'a [f64]],
 }
 
 /// `Σ_o q (ln(q + 1e-16) − ln C)`.

@@ -24,7 +24,7 @@ pub use decide::{
     StepInput,
 };
 pub use efe::{evaluate_policies, evaluate_policies_plain, Workspace};
-pub use likelihood::{risk_of, DenseLikelihood, Likelihood};
+pub use likelihood::{risk_of, DenseLikelihood, Likelihood, Predicted};
 pub use model::{GenerativeModel, ModelParts};
 pub use options::{EfeTerms, EngineOptions, LikelihoodConditioning, PolicyFilter, PrecisionParams, StatePrior};
 pub use policy::PolicyTable;

@@ -91,6 +91,40 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
+/// `out[i] = dot(&rows[i * n..(i + 1) * n], x)` with `n = x.len()`, bit for bit, four rows at
+/// a time (each row keeps [`dot`]'s order; the rows only share the loads of `x`).
+pub fn dot_rows(rows: &[f64], x: &[f64], out: &mut [f64]) {
+    let n = x.len();
+    let row = |i: usize| &rows[i * n..(i + 1) * n];
+    let quads = out.len() / 4;
+    let head = n / 4 * 4;
+    for q in 0..quads {
+        let r: [&[f64]; 4] = [row(4 * q), row(4 * q + 1), row(4 * q + 2), row(4 * q + 3)];
+        let mut acc = [[0.0; 4]; 4];
+        let chunks = x[..head]
+            .chunks_exact(4)
+            .zip(r[0][..head].chunks_exact(4))
+            .zip(r[1][..head].chunks_exact(4))
+            .zip(r[2][..head].chunks_exact(4))
+            .zip(r[3][..head].chunks_exact(4));
+        for ((((xs, y0), y1), y2), y3) in chunks {
+            for k in 0..4 {
+                acc[0][k] += y0[k] * xs[k];
+                acc[1][k] += y1[k] * xs[k];
+                acc[2][k] += y2[k] * xs[k];
+                acc[3][k] += y3[k] * xs[k];
+            }
+        }
+        for (j, (a, rj)) in acc.iter().zip(&r).enumerate() {
+            let tail: f64 = rj[head..].iter().zip(&x[head..]).map(|(y, x)| y * x).sum();
+            out[4 * q + j] = (a[0] + a[1]) + (a[2] + a[3]) + tail;
+        }
+    }
+    for (i, o) in out.iter_mut().enumerate().skip(4 * quads) {
+        *o = dot(row(i), x);
+    }
+}
+
 /// Sum with four independent accumulators (see [`dot`]).
 #[inline]
 pub fn sum(a: &[f64]) -> f64 {
@@ -121,6 +155,29 @@ mod tests {
         assert_eq!(first_index_below_cumsum(&p, 0.2), Some(2));
         assert_eq!(first_index_below_cumsum(&p, 0.99), Some(3));
         assert_eq!(first_index_below_cumsum(&[0.0; 3], 0.5), None);
+    }
+
+    #[test]
+    fn dot_rows_equals_dot_bit_for_bit() {
+        // Lengths around the chunk of four, row counts around the block of four.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.3
+        };
+        for n in [0, 1, 3, 4, 5, 21] {
+            for m in [0, 1, 3, 4, 7, 84] {
+                let rows: Vec<f64> = (0..m * n).map(|_| next()).collect();
+                let x: Vec<f64> = (0..n).map(|_| next() * 1e-3).collect();
+                let mut out = vec![f64::NAN; m];
+                dot_rows(&rows, &x, &mut out);
+                for (i, o) in out.iter().enumerate() {
+                    assert_eq!(o.to_bits(), dot(&rows[i * n..(i + 1) * n], &x).to_bits(), "n {n} m {m} row {i}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! A3, the joint-goal cue (MODEL.md §4.3): what an agent sees of the partner's heading, given
 //! the context and both positions, from the salience tables of Eq. 5.
 
-use super::{dot, ln_eps, risk_of, sum, Likelihood, Pair, CTX, OTHER, OWN, P0};
+use super::{dot, dot_rows, ln_eps, risk_of, sum, Likelihood, Pair, Predicted, CTX, OTHER, OWN, P0};
 
 /// A3: the joint-goal cue, a noisy identity over the contexts with hit probability κ_c(s, s')
 /// (MODEL.md §4.3), or uniform in the no-interactive-inference control.
@@ -162,30 +162,31 @@ impl Likelihood for JointGoalCue {
             }
             out[2] = x[0] * r1.other[0][0];
             out[3] = x[0] * r1.other[0][1];
-            for (i, o) in out[4..].iter_mut().enumerate() {
-                *o = dot(&self.h[i * n..(i + 1) * n], x);
-            }
+            dot_rows(&self.h, &x[..n], &mut out[4..4 + self.n_ctx * n]);
         }
     }
-    fn expected_terms(&self, x: &[&[f64]], summaries: &[&[f64]], ln_c: &[f64], q: &mut [f64]) -> (f64, f64) {
+    fn expected_terms(&self, x: &Predicted<'_>, ln_c: &[f64], q: &mut [f64]) -> (f64, f64) {
         let Some(r1) = &self.rank_one else {
-            let neg_entropy = self.predict(x, q);
+            let neg_entropy = self.predict(x.beliefs, q);
             return (risk_of(q, ln_c), neg_entropy);
         };
-        let (own, ctx, other) = (x[OWN], x[CTX], x[OTHER]);
+        let (own, ctx) = (x.beliefs[OWN], x.beliefs[CTX]);
         let n = self.n;
-        let pos_mass = sum(own) * sum(other);
-        let (so, sx) = (summaries[OWN], summaries[OTHER]);
+        let pos_mass = x.masses[OWN] * x.masses[OTHER];
+        let (so, sx) = (x.summaries[OWN], x.summaries[OTHER]);
         let k_minus_1 = self.n_ctx as f64 - 1.0;
         let (mut base, mut ambiguity) = (0.0, 0.0);
+        // q first holds E[H_c] = own · yh[c] (the same bits as `dot(own, yh[c])`).
+        dot_rows(&sx[4..4 + self.n_ctx * n], &own[..n], q);
         for (c, qc) in q.iter_mut().enumerate() {
+            let expected_h = *qc;
             let (g, h) = r1.goals[c];
             let expected_kappa = so[g] * sx[h] + so[2 + g] * sx[2 + h];
             let hit = (expected_kappa + P0 * pos_mass) * self.inv_z;
             let miss = ((pos_mass - expected_kappa) / k_minus_1 + P0 * pos_mass) * self.inv_z;
             base += ctx[c] * miss;
             *qc = ctx[c] * (hit - miss);
-            ambiguity += ctx[c] * dot(own, &sx[4 + c * n..4 + (c + 1) * n]);
+            ambiguity += ctx[c] * expected_h;
         }
         q.iter_mut().for_each(|v| *v += base);
         (risk_of(q, ln_c), ambiguity)

@@ -13,8 +13,8 @@ pub use cue::JointGoalCue;
 
 use super::salience::Pair;
 use crate::engine::likelihood::risk_of;
-use crate::engine::numeric::{dot, ln_eps, sum, LN_EPS, P0};
-use crate::engine::Likelihood;
+use crate::engine::numeric::{dot, dot_rows, ln_eps, sum, LN_EPS, P0};
+use crate::engine::{Likelihood, Predicted};
 
 const OWN: usize = 0;
 const CTX: usize = 1;
@@ -114,10 +114,10 @@ impl Likelihood for OwnPosition {
         out[0] = rl;
         out[1] = rs;
     }
-    fn expected_terms(&self, x: &[&[f64]], summaries: &[&[f64]], ln_c: &[f64], _q: &mut [f64]) -> (f64, f64) {
-        let (own, summary) = (x[OWN], summaries[OWN]);
-        let own_mass = sum(own);
-        let m = sum(x[CTX]) * sum(x[OTHER]);
+    fn expected_terms(&self, x: &Predicted<'_>, ln_c: &[f64], _q: &mut [f64]) -> (f64, f64) {
+        let (own, summary) = (x.beliefs[OWN], x.summaries[OWN]);
+        let own_mass = x.masses[OWN];
+        let m = x.masses[CTX] * x.masses[OTHER];
         // q = m·r with m = 1 up to rounding: ln(m r + ε) = ln r + ln m + O(ε |m − 1| / r).
         let c_total = sum(ln_c);
         let r_dot_c = self.off * own_mass * c_total + (self.on - self.off) * dot(own, ln_c);
@@ -174,6 +174,18 @@ impl OtherPosition {
         let ln_right = right.iter().map(|&v| ln_eps(v)).collect();
         let ln_wrong = wrong.iter().map(|&v| ln_eps(v)).collect();
         Self { n, right, wrong, ln_right, ln_wrong, h }
+    }
+}
+
+impl OtherPosition {
+    /// The risk term of an outcome with `q = R + extra`, as the series would give it when
+    /// `|u| < 1e-2` (u = (extra + ε)/R), else with a logarithm.
+    #[cold]
+    fn far_term(&self, extra: f64, reference: f64, inv_ref: f64, ln_ref: f64, ln_c: f64) -> f64 {
+        let qo = reference + extra;
+        let u = (extra + LN_EPS) * inv_ref;
+        let ln_q = if u.abs() < SERIES_LIMIT { ln_ref + ln1p_small(u) } else { ln_eps(qo) };
+        qo * (ln_q - ln_c)
     }
 }
 
@@ -238,27 +250,38 @@ impl Likelihood for OtherPosition {
             }
         }
     }
-    fn expected_terms(&self, x: &[&[f64]], summaries: &[&[f64]], ln_c: &[f64], q: &mut [f64]) -> (f64, f64) {
+    fn expected_terms(&self, x: &Predicted<'_>, ln_c: &[f64], q: &mut [f64]) -> (f64, f64) {
         let n = self.n;
-        let s = summaries[OWN];
+        let s = x.summaries[OWN];
         let (y, w, hh) = (&s[..n], &s[n..2 * n], &s[2 * n..3 * n]);
-        let other = x[OTHER];
-        let ctx_mass = sum(x[CTX]);
+        let other = x.beliefs[OTHER];
+        let ctx_mass = x.masses[CTX];
         let reference = ctx_mass * dot(other, y);
         if !(reference > 0.0 && reference.is_finite()) {
-            let neg_entropy = self.predict(x, q);
+            let neg_entropy = self.predict(x.beliefs, q);
             return (risk_of(q, ln_c), neg_entropy);
         }
         // q[o] + ε = R (1 + u_o): most outcomes sit within 1% of R, where ln1p is a series.
         let ln_ref = reference.ln();
         let inv_ref = 1.0 / reference;
-        let mut risk = 0.0;
-        for o in 0..n {
-            let extra = ctx_mass * other[o] * w[o];
+        // Every outcome's term by the series first, branch-free so that it vectorises (each
+        // lane is the scalar expression; NaN marks a lane far from R), then those again with a
+        // logarithm; the sum runs in outcome order.
+        let terms = &mut q[..n];
+        for (((t, &xo), &wo), &co) in terms.iter_mut().zip(&other[..n]).zip(&w[..n]).zip(&ln_c[..n]) {
+            let extra = ctx_mass * xo * wo;
             let qo = reference + extra;
             let u = (extra + LN_EPS) * inv_ref;
-            let ln_q = if u.abs() < SERIES_LIMIT { ln_ref + ln1p_small(u) } else { ln_eps(qo) };
-            risk += qo * (ln_q - ln_c[o]);
+            let term = qo * ((ln_ref + ln1p_small(u)) - co);
+            *t = if u.abs() < SERIES_LIMIT { term } else { f64::NAN };
+        }
+        let mut risk = 0.0;
+        for (o, &t) in terms.iter().enumerate() {
+            risk += if t.is_nan() {
+                self.far_term(ctx_mass * other[o] * w[o], reference, inv_ref, ln_ref, ln_c[o])
+            } else {
+                t
+            };
         }
         (risk, ctx_mass * dot(other, hh))
     }
@@ -355,12 +378,13 @@ impl Likelihood for TaskOutcome {
             out[self.default_by_own[s] as usize] += w;
         }
     }
-    fn expected_terms(&self, x: &[&[f64]], summaries: &[&[f64]], ln_c: &[f64], q: &mut [f64]) -> (f64, f64) {
-        let rest = sum(x[CTX]) * sum(x[OTHER]);
-        let by_kind = summaries[OWN];
+    fn expected_terms(&self, x: &Predicted<'_>, ln_c: &[f64], q: &mut [f64]) -> (f64, f64) {
+        let rest = x.masses[CTX] * x.masses[OTHER];
+        let by_kind = x.summaries[OWN];
         let mut weights = [by_kind[0] * rest, by_kind[1] * rest, by_kind[2] * rest];
+        let b = x.beliefs;
         for &(s, c, o) in &self.wins {
-            let w = x[OWN][s] * x[CTX][c] * x[OTHER][o];
+            let w = b[OWN][s] * b[CTX][c] * b[OTHER][o];
             weights[self.default_by_own[s] as usize] -= w;
             weights[Outcome::Win as usize] += w;
         }
