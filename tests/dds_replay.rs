@@ -264,7 +264,7 @@ fn a_replay_at_full_speed_loses_nothing_to_matched_readers_twenty_times_in_a_row
 }
 
 #[test]
-fn another_tools_bag_is_republished_without_the_experiment_and_unknown_types_pass_through() {
+fn another_tools_bag_is_republished_without_the_experiment_and_unknown_types_pass_through_with_their_recorded_qos() {
     use interactive_inference::interface::type_hash::rihs01_of;
     assert_isolated();
     let dir = scratch("foreign");
@@ -290,4 +290,10 @@ fn another_tools_bag_is_republished_without_the_experiment_and_unknown_types_pas
     );
     let odd_hash = rihs01_of("my_pkg/msg/Odd", "int32 a\nfloat64 b\nstring c\n").unwrap();
     assert_eq!(v["user_data"]["rt/odd"], format!("typehash={odd_hash};").as_str());
+    // Each offered as its recorded publishers offered it (Jazzy's names for /chatter, Humble's
+    // numbers for /odd): the latched /odd transient-local, so the listener's transient-local
+    // reader is served at all (a volatile writer does not match it); /chatter volatile, though
+    // its type is that of the latched parameters topic, which a bag without QoS gets.
+    assert_eq!(v["durability"]["rt/chatter"], "Policy.Durability.Volatile", "{v}");
+    assert_eq!(v["durability"]["rt/odd"], "Policy.Durability.TransientLocal", "{v}");
 }

@@ -137,9 +137,114 @@ impl HumbleProfile {
     }
 }
 
+/// What a replay offers on a passed-through topic, from the profiles its publishers offered
+/// when it was recorded: as `ros2 bag play` adapts its offer, the recorded reliability and
+/// durability when every recorded profile agrees on them, else rosbag2's default (reliable,
+/// volatile). History is the replay's own (deep, so a fast replay drops nothing); deadline,
+/// lifespan and liveliness are not offered (they do not decide whether samples arrive).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PlaybackOffer {
+    /// Reliable (else best effort).
+    pub reliable: bool,
+    /// Transient-local (else volatile).
+    pub transient_local: bool,
+    /// How the offer was found.
+    pub source: OfferSource,
+}
+
+/// Where a [`PlaybackOffer`] comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OfferSource {
+    /// Every recorded profile agreed.
+    Recorded,
+    /// No profile was recorded: rosbag2's default.
+    NotRecorded,
+    /// The recorded profiles disagree: rosbag2's default.
+    Mixed,
+}
+
+impl PlaybackOffer {
+    const DEFAULT: Self = Self { reliable: true, transient_local: false, source: OfferSource::NotRecorded };
+}
+
+/// The offer for a topic recorded with `offered_qos_profiles` (YAML text, Jazzy's policy names
+/// or Humble's rmw enum numbers); an error names the profile and value it cannot read.
+pub fn playback_offer(offered_qos_profiles: &str) -> Result<PlaybackOffer, String> {
+    if offered_qos_profiles.trim().is_empty() {
+        return Ok(PlaybackOffer::DEFAULT);
+    }
+    let profiles: Vec<serde_yaml::Value> = serde_yaml::from_str(offered_qos_profiles)
+        .map_err(|e| format!("offered_qos_profiles is not a YAML list of profiles: {e}"))?;
+    let mut offers = Vec::with_capacity(profiles.len());
+    for (i, p) in profiles.iter().enumerate() {
+        let policy = |key: &str, names: [&str; 2]| -> Result<Option<bool>, String> {
+            match p.get(key) {
+                // rmw's numbers: 1 is the first name (reliable, transient_local), 2 the second.
+                Some(serde_yaml::Value::Number(n)) => match n.as_u64() {
+                    Some(1) => Ok(Some(true)),
+                    Some(2) => Ok(Some(false)),
+                    Some(0 | 3) => Ok(None),
+                    _ => Err(format!("profile {} of offered_qos_profiles: {key} {n} is not an rmw {key} value", i + 1)),
+                },
+                Some(serde_yaml::Value::String(v)) if v == names[0] => Ok(Some(true)),
+                Some(serde_yaml::Value::String(v)) if v == names[1] => Ok(Some(false)),
+                Some(serde_yaml::Value::String(v)) if v == "system_default" || v == "unknown" => Ok(None),
+                None => Ok(None),
+                Some(other) => Err(format!(
+                    "profile {} of offered_qos_profiles: {key} {other:?}: expected {} or {}",
+                    i + 1,
+                    names[0],
+                    names[1]
+                )),
+            }
+        };
+        let reliable = policy("reliability", ["reliable", "best_effort"])?;
+        let transient_local = policy("durability", ["transient_local", "volatile"])?;
+        // The system default of either is rosbag2's default.
+        offers.push((reliable.unwrap_or(true), transient_local.unwrap_or(false)));
+    }
+    Ok(match offers.split_first() {
+        None => PlaybackOffer::DEFAULT,
+        Some((first, rest)) if rest.iter().all(|o| o == first) => {
+            PlaybackOffer { reliable: first.0, transient_local: first.1, source: OfferSource::Recorded }
+        }
+        Some(_) => PlaybackOffer { source: OfferSource::Mixed, ..PlaybackOffer::DEFAULT },
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_replay_offers_what_every_recorded_publisher_offered_else_rosbag2s_default() {
+        let recorded =
+            |reliable, transient_local| PlaybackOffer { reliable, transient_local, source: OfferSource::Recorded };
+        // Ours, as written for Jazzy and for Humble.
+        for distro in [RosDistro::Jazzy, RosDistro::Humble] {
+            assert_eq!(playback_offer(&offered_yaml("/maze/layout", distro)), Ok(recorded(true, true)), "{distro:?}");
+            assert_eq!(playback_offer(&offered_yaml("/world/state", distro)), Ok(recorded(true, false)), "{distro:?}");
+        }
+        let jazzy = "- history: keep_last\n  depth: 5\n  reliability: best_effort\n  durability: volatile\n";
+        assert_eq!(playback_offer(jazzy), Ok(recorded(false, false)));
+        let two_same = "- {reliability: 1, durability: 1}\n- {reliability: 1, durability: 1, depth: 3}\n";
+        assert_eq!(playback_offer(two_same), Ok(recorded(true, true)));
+        // Publishers that disagreed, none recorded, system defaults: reliable and volatile.
+        let mixed =
+            "- {reliability: reliable, durability: transient_local}\n- {reliability: reliable, durability: volatile}\n";
+        assert_eq!(
+            playback_offer(mixed).map(|o| (o.reliable, o.transient_local, o.source)),
+            Ok((true, false, OfferSource::Mixed))
+        );
+        assert_eq!(playback_offer(""), Ok(PlaybackOffer::DEFAULT));
+        assert_eq!(playback_offer("[]"), Ok(PlaybackOffer::DEFAULT));
+        assert_eq!(playback_offer("- {reliability: 0, durability: system_default}"), Ok(recorded(true, false)));
+        // Bad text names what it cannot read.
+        let e = playback_offer("- {reliability: sometimes}").unwrap_err();
+        assert!(e.contains("profile 1") && e.contains("reliability") && e.contains("sometimes"), "{e}");
+        assert!(playback_offer("- {durability: 7}").unwrap_err().contains("durability 7"));
+        assert!(playback_offer("reliability: reliable").unwrap_err().contains("not a YAML list"));
+    }
 
     #[test]
     fn latched_topics_are_offered_transient_local() {

@@ -49,6 +49,9 @@ pub struct ChannelInfo {
     pub schema: String,
     /// Message encoding (`cdr` for ours).
     pub message_encoding: String,
+    /// The channel's `offered_qos_profiles` metadata as rosbag2 writes it (YAML text; empty
+    /// when the channel has none).
+    pub offered_qos_profiles: String,
 }
 
 /// One recorded message, still serialised (CDR).
@@ -97,6 +100,7 @@ fn channel_info(channel: &mcap::Channel) -> ChannelInfo {
         schema_encoding: schema.map(|s| s.encoding.clone()).unwrap_or_default(),
         schema: schema.map(|s| String::from_utf8_lossy(&s.data).into_owned()).unwrap_or_default(),
         message_encoding: channel.message_encoding.clone(),
+        offered_qos_profiles: channel.metadata.get("offered_qos_profiles").cloned().unwrap_or_default(),
     }
 }
 

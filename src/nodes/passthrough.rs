@@ -4,10 +4,11 @@
 //! Nothing is decoded, so nothing can be checked beyond the encapsulation header.
 
 use super::{announce_type_hash, dds_topic_of_type, default_qos};
+use crate::bag::qos::OfferSource;
 use crate::bag::read::ChannelInfo;
 use crate::error::NodeError;
 use crate::ros_args::RosArgs;
-use ros2_client::qos::History;
+use ros2_client::qos::{Durability, History};
 use ros2_client::{MessageTypeName, Node};
 use serde::ser::SerializeTuple;
 
@@ -47,8 +48,10 @@ pub fn message_type_name(ros_type: &str) -> Option<MessageTypeName> {
     }
 }
 
-/// A publisher of `channel`'s recorded type on its recorded topic (reliable, volatile, with a
-/// deep history so a fast replay cannot drop a sample), or why the channel cannot be passed on.
+/// A publisher of `channel`'s recorded type on its recorded topic, offering the reliability and
+/// durability its publishers offered when it was recorded ([`crate::bag::qos::playback_offer`],
+/// as `ros2 bag play` does), with a deep history so a fast replay cannot drop a sample; or why
+/// the channel cannot be passed on.
 pub fn publisher(
     node: &mut Node,
     args: &RosArgs,
@@ -66,7 +69,23 @@ pub fn publisher(
             Err(e) => log::warn!("{}: no type hash announced ({e})", channel.topic),
         }
     }
-    let qos = default_qos().history(History::KeepLast { depth: 4096 });
+    let offer = match crate::bag::qos::playback_offer(&channel.offered_qos_profiles) {
+        Ok(offer) => offer,
+        Err(e) => return Ok(Err(format!("{e} (channel {})", channel.topic))),
+    };
+    if offer.source == OfferSource::Mixed {
+        log::warn!(
+            "{}: its recorded publishers offered different QoS; replayed reliable and volatile, as ros2 bag play does",
+            channel.topic
+        );
+    }
+    let mut qos = default_qos().history(History::KeepLast { depth: 4096 });
+    if !offer.reliable {
+        qos = qos.reliability_best_effort();
+    }
+    if offer.transient_local {
+        qos = qos.durability(Durability::TransientLocal);
+    }
     let topic = dds_topic_of_type(node, args, &channel.topic, type_name, &qos)?;
     let publisher = node
         .create_publisher::<RawCdr>(&topic, Some(qos))

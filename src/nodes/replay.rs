@@ -8,6 +8,7 @@
 
 use super::passthrough::{self, RawCdr};
 use super::{dds_topic, default_qos, latched_qos, make_node, now_stamp, publisher, subscription, wait_until};
+use crate::bag::qos::{playback_offer, OfferSource, PlaybackOffer};
 use crate::bag::read::{read_messages, RawMessage};
 use crate::bag::seat_script::SeatScript;
 use crate::config::{self, RawParams};
@@ -180,15 +181,29 @@ impl<T: Serialize + DeserializeOwned + std::fmt::Debug> Republish for Typed<T> {
     }
 }
 
-/// A publisher of `topic`'s type on the recorded name, with the topic's durability and a deep
-/// writer history, so a fast replay cannot drop a sample before it is acknowledged.
+/// A publisher of `topic`'s type on the recorded name, offering what the recorded publishers
+/// offered (as `ros2 bag play` does; ours recorded the registry's QoS) or, where the bag
+/// recorded none or mixed offers, the registry's; with a deep writer history, so a fast replay
+/// cannot drop a sample before it is acknowledged.
 fn typed<T: crate::interface::schema::MessageSchema + DeserializeOwned + std::fmt::Debug + 'static>(
     node: &mut Node,
     args: &RosArgs,
     name: &str,
     topic: Topic,
+    offer: PlaybackOffer,
 ) -> Result<Box<dyn Republish>, NodeError> {
-    let base = if topic.latched() { latched_qos() } else { default_qos() };
+    let base = match offer.source {
+        OfferSource::Recorded => {
+            let qos = if offer.transient_local { latched_qos() } else { default_qos() };
+            if offer.reliable {
+                qos
+            } else {
+                qos.reliability_best_effort()
+            }
+        }
+        OfferSource::NotRecorded | OfferSource::Mixed if topic.latched() => latched_qos(),
+        OfferSource::NotRecorded | OfferSource::Mixed => default_qos(),
+    };
     let qos = base.history(History::KeepLast { depth: 4096 });
     let t = dds_topic::<T>(node, args, name, &qos)?;
     Ok(Box::new(Typed(node.create_publisher::<T>(&t, Some(qos)).map_err(|e| NodeError::Io(e.to_string()))?)))
@@ -220,7 +235,17 @@ fn publisher_for(
             }
         });
     };
-    with_message_type!(topic, T => typed::<T>(node, args, m.topic(), topic).map(Some))
+    let offer = match playback_offer(&m.channel.offered_qos_profiles) {
+        Ok(offer) => offer,
+        Err(e) => {
+            log::warn!("{}: not replayed: {e}", m.topic());
+            return Ok(None);
+        }
+    };
+    if offer.source == OfferSource::Mixed {
+        log::warn!("{}: its recorded publishers offered different QoS; replayed with the topic's own", m.topic());
+    }
+    with_message_type!(topic, T => typed::<T>(node, args, m.topic(), topic, offer).map(Some))
 }
 
 fn republish(

@@ -485,12 +485,15 @@ class Odd(IdlStruct, typename="my_pkg::msg::dds_::Odd_"):
 
 
 def listen(dp, args):
-    """Reads /chatter (std_msgs/String) and /odd (my_pkg/Odd) until --trials messages of each
-    came or --timeout passed, and prints what came and the writers' USER_DATA."""
+    """Reads /chatter (std_msgs/String, volatile) and /odd (my_pkg/Odd, as a latched topic:
+    transient-local, which only a transient-local writer serves) until --trials messages of
+    each came or --timeout passed, and prints what came and the writers' USER_DATA and
+    durability."""
     from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsPublication, DcpsEndpoint
 
-    readers = {name: DataReader(dp, Topic(dp, "rt/" + name, t, qos=qos()), qos=qos(depth=10000))
-               for name, t in [("chatter", StdString), ("odd", Odd)]}
+    readers = {name: DataReader(dp, Topic(dp, "rt/" + name, t, qos=qos(latched)), qos=qos(latched, depth=10000))
+               for name, t, latched in [("chatter", StdString, False), ("odd", Odd, True)]}
+    durability = {}
     publications = BuiltinDataReader(dp, BuiltinTopicDcpsPublication)
     got = {"chatter": [], "odd": []}
     user_data = {}
@@ -506,8 +509,9 @@ def listen(dp, args):
             if isinstance(e, DcpsEndpoint) and e.topic_name in ("rt/chatter", "rt/odd"):
                 ud = e.qos[Policy.Userdata]
                 user_data[e.topic_name] = bytes(ud.data).decode() if ud is not None else ""
+                durability[e.topic_name] = str(e.qos[Policy.Durability])
         time.sleep(0.005)
-    print(json.dumps({"got": got, "user_data": user_data}))
+    print(json.dumps({"got": got, "user_data": user_data, "durability": durability}))
 
 
 def endpoints(dp, args):

@@ -1,6 +1,7 @@
 """Write a bare MCAP file as another ROS 2 tool would: no metadata.yaml, no experiment, a
 standard type (std_msgs/msg/String on /chatter) and a type this package does not know
-(my_pkg/msg/Odd on /odd), each message little-endian CDR as rmw writes it.
+(my_pkg/msg/Odd on /odd), each message little-endian CDR as rmw writes it, each channel with
+the QoS its publishers offered (/odd latched).
 
   foreign_bag.py OUT.mcap COUNT
 """
@@ -15,6 +16,13 @@ def cdr_string(text):
     return struct.pack("<I", len(data)) + data
 
 
+def profile(history, depth, reliability, durability):
+    infinite = "\n    sec: 9223372036\n    nsec: 854775807"
+    return (f"- history: {history}\n  depth: {depth}\n  reliability: {reliability}\n  durability: {durability}\n"
+            f"  deadline:{infinite}\n  lifespan:{infinite}\n  liveliness: 1\n"
+            f"  liveliness_lease_duration:{infinite}\n  avoid_ros_namespace_conventions: false")
+
+
 def main():
     out, count = sys.argv[1], int(sys.argv[2])
     header = b"\x00\x01\x00\x00"
@@ -23,8 +31,11 @@ def main():
         w.start(profile="ros2", library="foreign_bag.py")
         string = w.register_schema("std_msgs/msg/String", "ros2msg", b"string data\n")
         odd = w.register_schema("my_pkg/msg/Odd", "ros2msg", b"int32 a\nfloat64 b\nstring c\n")
-        chatter_id = w.register_channel("/chatter", "cdr", string)
-        odd_id = w.register_channel("/odd", "cdr", odd)
+        # The QoS its publishers offered, as rosbag2 records it in the channel metadata: a
+        # volatile /chatter in Jazzy's policy names, a latched /odd in Humble's rmw numbers.
+        chatter_id = w.register_channel("/chatter", "cdr", string,
+                                        metadata={"offered_qos_profiles": profile("keep_last", 10, "reliable", "volatile")})
+        odd_id = w.register_channel("/odd", "cdr", odd, metadata={"offered_qos_profiles": profile(1, 1, 1, 1)})
         t0 = 1_700_000_000_000_000_000
         for i in range(count):
             t = t0 + i * 10_000_000
