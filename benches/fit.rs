@@ -1,5 +1,5 @@
 //! Fit speed (issue 12): the log-likelihood of one 30-trial session (Sim 2, the white leader)
-//! with 2 particles (the cost per particle) and with the default 64, alone; one full fit of α
+//! with 2 particles (the cost per particle), with the default 64 and with 8, 16 and 32, alone; one full fit of α
 //! with the defaults (25 grid points), whose likelihoods share models and policy values
 //! (decision 0026), and the mean likelihood within it; the 100-participant recovery of α with
 //! `fit-recovery`'s defaults (32 particles, 17 grid points). The filter's islands run on
@@ -44,6 +44,13 @@ fn main() {
         session_likelihood(&exp, &record, &FilterSettings::default()).expect("likelihood")
     });
     println!("  = {:.3} ± {:.3}, {} resamplings", ll.log_likelihood, ll.std_error, ll.resamplings);
+    // Fewer particles: faster, with the standard error each reports (from its islands' spread).
+    for (particles, islands) in [(8, 2), (16, 4), (32, 4)] {
+        let settings = FilterSettings { particles, islands, ..FilterSettings::default() };
+        let label = format!("log-likelihood, {particles} particles ({islands} islands)");
+        let ll = timed(&label, 5, || session_likelihood(&exp, &record, &settings).expect("likelihood"));
+        println!("  = {:.3} ± {:.3}", ll.log_likelihood, ll.std_error);
+    }
     let spec = FitSpec { params: vec![FitParam::Alpha], grid_points: 25, settings: FilterSettings::default() };
     let (wall, cpu) = (Instant::now(), cpu_time());
     let f = timed("fit of alpha, 25 grid points, 64 particles", 1, || fit(&exp, &record, &spec).expect("fit"));

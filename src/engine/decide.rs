@@ -110,9 +110,10 @@ pub fn estimate_states(model: &GenerativeModel, input: &StepInput<'_>) -> Belief
         ),
     };
     let mut state = input.process_state.to_vec();
-    (0..sizes.len())
-        .map(|f| {
-            let mut v = priors[f].clone();
+    priors
+        .into_iter()
+        .enumerate()
+        .map(|(f, mut v)| {
             for (j, vj) in v.iter_mut().enumerate() {
                 state[f] = j;
                 *vj += match &predicted {
@@ -182,10 +183,11 @@ pub fn precision_iterations(model: &GenerativeModel, g: &[f64]) -> (Vec<f64>, f6
     let p = model.precision();
     let mut w = 0.0;
     let mut b = p.alpha;
-    let mut pi = Vec::new();
+    let mut pi = Vec::with_capacity(g.len());
     let mut trace = Vec::with_capacity(p.iterations);
     for _ in 0..p.iterations {
-        pi = g.iter().map(|&gk| w * gk).collect();
+        pi.clear();
+        pi.extend(g.iter().map(|&gk| w * gk));
         softmax_in_place(&mut pi);
         b = p.lambda * b + (1.0 - p.lambda) * (p.beta - dot(&pi, g));
         w = p.alpha / b;

@@ -307,6 +307,9 @@ pub struct TaskOutcome {
     h: [f64; 3],
     default_by_own: Vec<Outcome>,
     wins: Vec<(usize, usize, usize)>,
+    /// `wins_at[own]`: the (context, other) of the wins with that own position, so a lookup
+    /// scans only those.
+    wins_at: Vec<Vec<(usize, usize)>>,
 }
 
 impl TaskOutcome {
@@ -325,11 +328,17 @@ impl TaskOutcome {
             }
             h[kind] = neg_entropy(&cols[kind]);
         }
-        Self { cols, ln_cols, h, default_by_own, wins }
+        let mut wins_at = vec![Vec::new(); default_by_own.len()];
+        for &(own, c, other) in &wins {
+            if let Some(at) = wins_at.get_mut(own) {
+                at.push((c, other));
+            }
+        }
+        Self { cols, ln_cols, h, default_by_own, wins, wins_at }
     }
 
     fn kind(&self, s: &[usize]) -> usize {
-        if self.wins.iter().any(|&(a, c, b)| a == s[OWN] && c == s[CTX] && b == s[OTHER]) {
+        if self.wins_at.get(s[OWN]).is_some_and(|at| at.contains(&(s[CTX], s[OTHER]))) {
             Outcome::Win as usize
         } else {
             self.default_by_own[s[OWN]] as usize
