@@ -1,5 +1,5 @@
 //! The dyad's agents and world (MODEL.md §7-10): one agent within a trial (`agent_runtime`)
-//! and across trials (`agent_session`, with the between-trial update of `belief_update`), decisions
+//! and across trials (`agent_session`, with the between-trial update of `belief_update`), the
 //! models and decisions shared by copies of one agent (`memo`), the
 //! world's positions (`world`), the experiment (`experiment`), what a run records (`records`)
 //! and where every random draw comes from (`draws`). The lock-step that composes them is in

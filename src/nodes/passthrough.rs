@@ -3,13 +3,11 @@
 //! are, under the recorded type name, with the recorded schema's RIHS01 hash in USER_DATA.
 //! Nothing is decoded, so nothing can be checked beyond the encapsulation header.
 
-use super::{announce_type_hash, dds_topic_of_type, default_qos};
-use crate::bag::qos::OfferSource;
+use super::{announce_type_hash, dds_topic_of_type};
 use crate::bag::read::ChannelInfo;
 use crate::error::NodeError;
 use crate::ros_args::RosArgs;
-use ros2_client::qos::{Durability, History};
-use ros2_client::{MessageTypeName, Node};
+use ros2_client::{MessageTypeName, Node, QosProfile};
 use serde::ser::SerializeTuple;
 
 /// The bytes after a CDR encapsulation header, written as they are.
@@ -48,14 +46,13 @@ pub fn message_type_name(ros_type: &str) -> Option<MessageTypeName> {
     }
 }
 
-/// A publisher of `channel`'s recorded type on its recorded topic, offering the reliability and
-/// durability its publishers offered when it was recorded ([`crate::bag::qos::playback_offer`],
-/// as `ros2 bag play` does), with a deep history so a fast replay cannot drop a sample; or why
-/// the channel cannot be passed on.
+/// A publisher of `channel`'s recorded type on its recorded topic with `qos` (what the replay
+/// offers, decision 0027), or why the channel cannot be passed on.
 pub fn publisher(
     node: &mut Node,
     args: &RosArgs,
     channel: &ChannelInfo,
+    qos: QosProfile,
 ) -> Result<Result<ros2_client::Publisher<RawCdr>, String>, NodeError> {
     if channel.message_encoding != "cdr" {
         return Ok(Err(format!("message encoding {:?} is not cdr", channel.message_encoding)));
@@ -68,23 +65,6 @@ pub fn publisher(
             Ok(hash) => announce_type_hash(&type_name, &hash),
             Err(e) => log::warn!("{}: no type hash announced ({e})", channel.topic),
         }
-    }
-    let offer = match crate::bag::qos::playback_offer(&channel.offered_qos_profiles) {
-        Ok(offer) => offer,
-        Err(e) => return Ok(Err(format!("{e} (channel {})", channel.topic))),
-    };
-    if offer.source == OfferSource::Mixed {
-        log::warn!(
-            "{}: its recorded publishers offered different QoS; replayed reliable and volatile, as ros2 bag play does",
-            channel.topic
-        );
-    }
-    let mut qos = default_qos().history(History::KeepLast { depth: 4096 });
-    if !offer.reliable {
-        qos = qos.reliability_best_effort();
-    }
-    if offer.transient_local {
-        qos = qos.durability(Durability::TransientLocal);
     }
     let topic = dds_topic_of_type(node, args, &channel.topic, type_name, &qos)?;
     let publisher = node

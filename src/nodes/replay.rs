@@ -8,7 +8,7 @@
 
 use super::passthrough::{self, RawCdr};
 use super::{dds_topic, default_qos, latched_qos, make_node, now_stamp, publisher, subscription, wait_until};
-use crate::bag::qos::{playback_offer, OfferSource, PlaybackOffer};
+use crate::bag::qos::{playback_offer, OfferSource};
 use crate::bag::read::{read_messages, RawMessage};
 use crate::bag::seat_script::SeatScript;
 use crate::config::{self, RawParams};
@@ -22,7 +22,7 @@ use crate::protocol::{SeatInput, SeatProtocol, SeatTurn};
 use crate::ros_args::RosArgs;
 use crate::with_message_type;
 use ros2_client::qos::History;
-use ros2_client::{Node, Subscription};
+use ros2_client::{Node, QosProfile, Subscription};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 use std::collections::BTreeSet;
@@ -181,32 +181,35 @@ impl<T: Serialize + DeserializeOwned + std::fmt::Debug> Republish for Typed<T> {
     }
 }
 
-/// A publisher of `topic`'s type on the recorded name, offering what the recorded publishers
-/// offered (as `ros2 bag play` does; ours recorded the registry's QoS) or, where the bag
-/// recorded none or mixed offers, the registry's; with a deep writer history, so a fast replay
-/// cannot drop a sample before it is acknowledged.
+/// A publisher of `T` on the recorded name with `qos` (from [`replay_qos`]).
 fn typed<T: crate::interface::schema::MessageSchema + DeserializeOwned + std::fmt::Debug + 'static>(
     node: &mut Node,
     args: &RosArgs,
     name: &str,
-    topic: Topic,
-    offer: PlaybackOffer,
+    qos: QosProfile,
 ) -> Result<Box<dyn Republish>, NodeError> {
-    let base = match offer.source {
-        OfferSource::Recorded => {
-            let qos = if offer.transient_local { latched_qos() } else { default_qos() };
-            if offer.reliable {
-                qos
-            } else {
-                qos.reliability_best_effort()
-            }
-        }
-        OfferSource::NotRecorded | OfferSource::Mixed if topic.latched() => latched_qos(),
-        OfferSource::NotRecorded | OfferSource::Mixed => default_qos(),
-    };
-    let qos = base.history(History::KeepLast { depth: 4096 });
     let t = dds_topic::<T>(node, args, name, &qos)?;
     Ok(Box::new(Typed(node.create_publisher::<T>(&t, Some(qos)).map_err(|e| NodeError::Io(e.to_string()))?)))
+}
+
+/// What a replay offers on a recorded channel (decision 0027): the reliability and durability
+/// its recorded publishers offered, where they agreed (as `ros2 bag play` does; our bags record
+/// the registry's QoS); else the registry topic's own QoS for a type of ours and rosbag2's
+/// default (reliable, volatile) for one passed through. Always a deep writer history, so a fast
+/// replay cannot drop a sample before it is acknowledged. An unreadable profile list is the
+/// error.
+fn replay_qos(m: &RawMessage, topic: Option<Topic>) -> Result<QosProfile, String> {
+    let offer = playback_offer(&m.channel.offered_qos_profiles)?;
+    if offer.source == OfferSource::Mixed {
+        log::warn!("{}: its recorded publishers offered different QoS; replayed with the default", m.topic());
+    }
+    let latched = match offer.source {
+        OfferSource::Recorded => offer.transient_local,
+        OfferSource::NotRecorded | OfferSource::Mixed => topic.is_some_and(|t| t.latched()),
+    };
+    let qos = if latched { latched_qos() } else { default_qos() };
+    let qos = if offer.reliable { qos } else { qos.reliability_best_effort() };
+    Ok(qos.history(History::KeepLast { depth: 4096 }))
 }
 
 /// The registry's topic for a recorded channel: by its name, or else by its type (a renamed
@@ -223,8 +226,16 @@ fn publisher_for(
     m: &RawMessage,
     seats: &[Seat],
 ) -> Result<Option<Box<dyn Republish>>, NodeError> {
-    let Some(topic) = registry_topic(m.topic(), &m.channel.type_name, seats) else {
-        return Ok(match passthrough::publisher(node, args, &m.channel)? {
+    let topic = registry_topic(m.topic(), &m.channel.type_name, seats);
+    let qos = match replay_qos(m, topic) {
+        Ok(qos) => qos,
+        Err(why) => {
+            log::warn!("{}: not replayed: {why}", m.topic());
+            return Ok(None);
+        }
+    };
+    let Some(topic) = topic else {
+        return Ok(match passthrough::publisher(node, args, &m.channel, qos)? {
             Ok(p) => {
                 log::info!("{}: type {} passed through as recorded", m.topic(), m.channel.type_name);
                 Some(Box::new(Passed(p)))
@@ -235,17 +246,7 @@ fn publisher_for(
             }
         });
     };
-    let offer = match playback_offer(&m.channel.offered_qos_profiles) {
-        Ok(offer) => offer,
-        Err(e) => {
-            log::warn!("{}: not replayed: {e}", m.topic());
-            return Ok(None);
-        }
-    };
-    if offer.source == OfferSource::Mixed {
-        log::warn!("{}: its recorded publishers offered different QoS; replayed with the topic's own", m.topic());
-    }
-    with_message_type!(topic, T => typed::<T>(node, args, m.topic(), topic, offer).map(Some))
+    with_message_type!(topic, T => typed::<T>(node, args, m.topic(), qos).map(Some))
 }
 
 fn republish(

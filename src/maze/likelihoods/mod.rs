@@ -177,16 +177,14 @@ impl OtherPosition {
     }
 }
 
-impl OtherPosition {
-    /// The risk term of an outcome with `q = R + extra`, as the series would give it when
-    /// `|u| < 1e-2` (u = (extra + ε)/R), else with a logarithm.
-    #[cold]
-    fn far_term(&self, extra: f64, reference: f64, inv_ref: f64, ln_ref: f64, ln_c: f64) -> f64 {
-        let qo = reference + extra;
-        let u = (extra + LN_EPS) * inv_ref;
-        let ln_q = if u.abs() < SERIES_LIMIT { ln_ref + ln1p_small(u) } else { ln_eps(qo) };
-        qo * (ln_q - ln_c)
-    }
+/// A2's risk term of an outcome with `q = R + extra`: by the series when `|u| < 1e-2`
+/// (u = (extra + ε)/R), else with a logarithm.
+#[cold]
+fn far_term(extra: f64, reference: f64, inv_ref: f64, ln_ref: f64, ln_c: f64) -> f64 {
+    let qo = reference + extra;
+    let u = (extra + LN_EPS) * inv_ref;
+    let ln_q = if u.abs() < SERIES_LIMIT { ln_ref + ln1p_small(u) } else { ln_eps(qo) };
+    qo * (ln_q - ln_c)
 }
 
 impl Likelihood for OtherPosition {
@@ -277,11 +275,8 @@ impl Likelihood for OtherPosition {
         }
         let mut risk = 0.0;
         for (o, &t) in terms.iter().enumerate() {
-            risk += if t.is_nan() {
-                self.far_term(ctx_mass * other[o] * w[o], reference, inv_ref, ln_ref, ln_c[o])
-            } else {
-                t
-            };
+            risk +=
+                if t.is_nan() { far_term(ctx_mass * other[o] * w[o], reference, inv_ref, ln_ref, ln_c[o]) } else { t };
         }
         (risk, ctx_mass * dot(other, hh))
     }
