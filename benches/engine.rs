@@ -10,6 +10,10 @@ use interactive_inference::maze::{build_agent_model, AgentBuild, Seat};
 use interactive_inference::protocol::run_trials;
 use std::path::PathBuf;
 
+/// Allocates through mimalloc, as the package's programs do (decision 0028).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn experiment(name: &str) -> interactive_inference::dyad::Experiment {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("config").join(name);
     config::load(&path).expect("config").experiment

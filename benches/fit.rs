@@ -13,6 +13,10 @@ use interactive_inference::maze::Seat;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+/// Allocates through mimalloc, as the package's programs do (decision 0028).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn cpu_time() -> Duration {
     // utime + stime of this process, in clock ticks (100 per second on Linux).
     let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();

@@ -10,6 +10,10 @@ use interactive_inference::output::trials_csv;
 use std::path::PathBuf;
 use std::time::Instant;
 
+/// Allocates through mimalloc, as the package's programs do (decision 0028).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
     let files = [

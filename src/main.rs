@@ -8,6 +8,11 @@ mod cli;
 use clap::Parser;
 use std::process::ExitCode;
 
+/// Fits and simulations allocate and free many small vectors (decisions, memo keys); mimalloc
+/// takes a fit from ~3.4 s to ~2.4 s of CPU against glibc's allocator (decision 0028).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info")).init();
     let args = cli::Cli::parse();
