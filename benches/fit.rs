@@ -1,13 +1,17 @@
 //! Fit speed (issue 12): the log-likelihood of one 30-trial session (Sim 2, the white leader)
-//! with 2 particles (the cost per particle), with the default 64 and with 8, 16 and 32, alone; one full fit of α
-//! with the defaults (25 grid points), whose likelihoods share models and policy values
-//! (decision 0026), and the mean likelihood within it; the 100-participant recovery of α with
-//! `fit-recovery`'s defaults (32 particles, 17 grid points). The filter's islands run on
-//! threads; each line gives the wall time and the process's CPU time (CPU time is the time on
-//! one core). Run with `cargo bench --bench fit`.
+//! alone, with 2 particles (the cost per particle), the default 64, and 8, 16 and 32; one full
+//! fit of α with the defaults (25 grid points), whose likelihoods share models and policy
+//! values (decision 0026), and the mean likelihood within it; then the mean-field likelihood
+//! (decision 0029): the same session, a Sim 1 follower's, a fit of α and a recovery of 100
+//! mean-field participants; last, the 100-participant recovery of α with `fit-recovery`'s
+//! defaults (32 particles, 17 grid points). The filter's islands run on threads; each line
+//! gives the wall time and the process's CPU time (CPU time is the time on one core). Run
+//! with `cargo bench --bench fit`.
 
+use interactive_inference::dyad::Experiment;
 use interactive_inference::fit::{
-    fit, recover, session_likelihood, simulated_record, stats, truth_range, FilterSettings, FitParam, FitSpec,
+    fit, recover, session_likelihood, simulated_record, stats, truth_range, Cohort, FilterSettings, FitParam, FitSpec,
+    LikelihoodMethod, SeatRecord,
 };
 use interactive_inference::maze::Seat;
 use std::path::PathBuf;
@@ -67,11 +71,42 @@ fn main() {
     );
     let e = &f.estimates[0];
     println!("  alpha = {:.2} (95% {:.2} .. {:.2})", e.estimate, e.ci95.0, e.ci95.1);
+    mean_field(&exp, &record);
     let settings = FilterSettings { particles: 32, islands: 4, ..FilterSettings::default() };
     let spec = FitSpec { params: vec![FitParam::Alpha], grid_points: 17, settings };
     let ranges = [(FitParam::Alpha, truth_range(FitParam::Alpha, None))];
+    let cohort = Cohort { participants: 100, seed: 1, agent: LikelihoodMethod::ParticleFilter };
     let rows = timed("recovery of alpha, 100 participants, 32 particles, 17 grid points", 1, || {
-        recover(&exp, Seat::White, &ranges, 100, 1, &spec, |_| {}).expect("recovery")
+        recover(&exp, Seat::White, &ranges, &cohort, &spec, |_| {}).expect("recovery")
+    });
+    let r = stats(&rows, FitParam::Alpha);
+    println!("  r = {:.3}, coverage {:.0}%", r.correlation, r.coverage * 100.0);
+}
+
+/// The mean-field likelihood (decision 0029): one thread, no Monte-Carlo error. The Sim 2
+/// leader's session as above, a Sim 1 follower's (with its goal and reset branches), a fit of
+/// α and the 100-participant recovery with mean-field participants.
+fn mean_field(exp: &Experiment, record: &SeatRecord) {
+    let settings = FilterSettings { method: LikelihoodMethod::MeanField, ..FilterSettings::default() };
+    let ll = timed("log-likelihood, mean-field agent", 20, || {
+        session_likelihood(exp, record, &settings).expect("likelihood")
+    });
+    println!("  = {:.3}", ll.log_likelihood);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("config/sim1_leaderless.yaml");
+    let sim1 = interactive_inference::config::load(&path).expect("config").experiment;
+    let follower = simulated_record(&sim1, 1, Seat::White).expect("simulated session");
+    let label = format!("log-likelihood, mean-field agent, Sim 1 follower ({} moves)", follower.n_moves());
+    let ll = timed(&label, 10, || session_likelihood(&sim1, &follower, &settings).expect("likelihood"));
+    println!("  = {:.3}, {} prunings", ll.log_likelihood, ll.resamplings);
+    let spec = FitSpec { params: vec![FitParam::Alpha], grid_points: 25, settings };
+    let f = timed("fit of alpha, 25 grid points, mean-field agent", 3, || fit(exp, record, &spec).expect("fit"));
+    let e = &f.estimates[0];
+    println!("  alpha = {:.2} (95% {:.2} .. {:.2})", e.estimate, e.ci95.0, e.ci95.1);
+    let spec = FitSpec { grid_points: 17, ..spec };
+    let ranges = [(FitParam::Alpha, truth_range(FitParam::Alpha, None))];
+    let cohort = Cohort { participants: 100, seed: 1, agent: LikelihoodMethod::MeanField };
+    let rows = timed("recovery of alpha, 100 mean-field participants, mean-field agent, 17 grid points", 1, || {
+        recover(exp, Seat::White, &ranges, &cohort, &spec, |_| {}).expect("recovery")
     });
     let r = stats(&rows, FitParam::Alpha);
     println!("  r = {:.3}, coverage {:.0}%", r.correlation, r.coverage * 100.0);

@@ -43,6 +43,7 @@
 //! | who draws what (the random streams) | §11.3 | [`dyad::Stream`], [`dyad::SeededDraws`] |
 //! | figures' metrics (success, strategy, KL, beliefs) | §12 | [`analysis::trial_metrics`], [`analysis::summarize`] |
 //! | likelihood of a person's moves, `P(own move)` summed over §7.2(d)'s joint actions | §7.2(d), §8, §10 | [`fit::session_likelihood`], [`fit::fit`] |
+//! | the same with the draws replaced by their distributions (the mean-field agent) | §7.2(a), (e), §8 | [`fit::mean_field_likelihood`], [`fit::mean_field::MeanFieldRuntime`] |
 //!
 //! ## Example: the Sim 2 leader's first decision (Fig. S5)
 //!

@@ -84,7 +84,7 @@ fn play(exp: &Experiment, seed: u64, walker: bool) -> SeatRecord {
 }
 
 fn settings(particles: usize, islands: usize, seed: u64) -> FilterSettings {
-    FilterSettings { particles, islands, seed, lapse: 0.01 }
+    FilterSettings { particles, islands, seed, lapse: 0.01, ..FilterSettings::default() }
 }
 
 /// The estimate is a particle filter's: for a 12-trial session the estimates of many small

@@ -1,6 +1,6 @@
 use anyhow::Context as _;
 use interactive_inference::dyad::Experiment;
-use interactive_inference::fit::{fit, FilterSettings, FitParam, FitSpec, SeatRecord};
+use interactive_inference::fit::{fit, FilterSettings, FitParam, FitSpec, LikelihoodMethod, SeatRecord};
 use interactive_inference::interface::boundary::Session;
 use interactive_inference::maze::{ModelVariant, Seat};
 use interactive_inference::output::fit_files::{fit_json, moves_csv, FitContext};
@@ -98,6 +98,18 @@ pub(super) struct FilterArgs {
     /// participant j simulated with seed + j).
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// How the likelihood treats the agent's private draws: `particle-filter` (the reference
+    /// agent, decision 0025) or `mean-field` (the deterministic mean-field agent, decision
+    /// 0029; --particles, --islands and the filter seed are then unused).
+    #[arg(long, default_value = "particle-filter", value_parser = parse_method)]
+    likelihood: LikelihoodMethod,
+}
+
+pub(super) fn parse_method(s: &str) -> Result<LikelihoodMethod, String> {
+    [LikelihoodMethod::ParticleFilter, LikelihoodMethod::MeanField]
+        .into_iter()
+        .find(|m| m.name() == s)
+        .ok_or_else(|| format!("{s:?}: expected particle-filter or mean-field"))
 }
 
 /// Limits on the filter's size and the grid: beyond them a fit would exhaust the memory or
@@ -134,7 +146,7 @@ impl FilterArgs {
         if grid < 3 {
             anyhow::bail!("--grid {grid}: at least 3 points");
         }
-        Ok((FilterSettings { particles, islands, seed: self.seed, lapse: self.lapse }, grid))
+        Ok((FilterSettings { particles, islands, seed: self.seed, lapse: self.lapse, method: self.likelihood }, grid))
     }
 }
 

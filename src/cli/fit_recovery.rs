@@ -1,5 +1,7 @@
 use anyhow::Context as _;
-use interactive_inference::fit::{recover, stats, truth_range, FitParam, FitSpec, RecoveryRow};
+use interactive_inference::fit::{
+    recover, stats, truth_range, Cohort, FitParam, FitSpec, LikelihoodMethod, RecoveryRow,
+};
 use interactive_inference::maze::Seat;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -26,6 +28,10 @@ pub struct Args {
     ranges: Vec<String>,
     #[command(flatten)]
     filter: super::fit::FilterArgs,
+    /// The agent that plays the simulated participants: `particle-filter` for the reference
+    /// agent, `mean-field` for the mean-field agent [default: the one --likelihood fits].
+    #[arg(long, value_parser = super::fit::parse_method)]
+    participants_agent: Option<LikelihoodMethod>,
     /// Where recovery.csv, recovery.json and the figures go.
     #[arg(long)]
     out: PathBuf,
@@ -88,7 +94,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let spec = FitSpec { params: params.clone(), grid_points: grid, settings };
     let started = Instant::now();
-    let rows = recover(&cfg.experiment, a.seat, &ranges, a.participants, settings.seed, &spec, |j| {
+    let agent = a.participants_agent.unwrap_or(settings.method);
+    let cohort = Cohort { participants: a.participants, seed: settings.seed, agent };
+    let rows = recover(&cfg.experiment, a.seat, &ranges, &cohort, &spec, |j| {
         log::info!("participant {j} of {} fitted ({:.0} s)", a.participants, started.elapsed().as_secs_f64());
     })?;
     let seconds = started.elapsed().as_secs_f64();
@@ -116,7 +124,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     }
     let report = serde_json::json!({
         "seat": a.seat.name(), "participants": a.participants, "seed": settings.seed, "params": summary,
-        "fit": { "particles": settings.particles, "islands": settings.islands, "grid_points": grid, "lapse": settings.lapse },
+        "participants_agent": agent.name(),
+        "fit": {
+            "likelihood": settings.method.name(), "particles": settings.particles, "islands": settings.islands,
+            "grid_points": grid, "lapse": settings.lapse,
+        },
         "seconds": seconds, "config": cfg.experiment, "crate_version": env!("CARGO_PKG_VERSION"),
     });
     std::fs::write(a.out.join("recovery.json"), serde_json::to_string_pretty(&report)? + "\n")

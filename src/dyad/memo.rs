@@ -206,6 +206,19 @@ impl TableMemos {
     pub fn new(models: usize, values: usize) -> Self {
         Self { models: Memo::new(models), values: Memo::new(values) }
     }
+
+    /// The policy values (Eq. 4) of `model`, named by `key`, at step `t` for `posterior` and
+    /// the `allowed` policies: remembered, or computed in `ws`.
+    pub fn policy_values(
+        &self,
+        key: &ModelKey,
+        model: &GenerativeModel,
+        (t, posterior, allowed): (usize, &Beliefs, &[usize]),
+        ws: &mut Workspace,
+    ) -> Vec<PolicyValue> {
+        let words = values_key(key, model.ln_preferences(), t, posterior, allowed);
+        self.values.get_or(words, || evaluate_policies(model, posterior, t, allowed, ws))
+    }
 }
 
 /// The memos the copies of one agent share.
@@ -239,8 +252,7 @@ impl Decider for Memoised<'_> {
         let Self { memos, key, ws } = self;
         memos.decisions.get_or(input_key(key, input), || {
             Arc::new(decide_with_values(model, input, &mut |posterior, allowed| {
-                let words = values_key(key, model.ln_preferences(), input.t, posterior, allowed);
-                memos.tables.values.get_or(words, || evaluate_policies(model, posterior, input.t, allowed, ws))
+                memos.tables.policy_values(key, model, (input.t, posterior, allowed), ws)
             }))
         })
     }

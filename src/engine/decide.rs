@@ -62,7 +62,18 @@ pub fn decide_with_values(
     input: &StepInput<'_>,
     values_of: &mut dyn FnMut(&Beliefs, &[usize]) -> Vec<PolicyValue>,
 ) -> Decision {
-    let posterior = estimate_states(model, input);
+    decide_from_posterior(model, input, estimate_states(model, input), values_of)
+}
+
+/// [`decide_with_values`] from a given state posterior (Eq. 3a done elsewhere, as by a
+/// fit's mean-field agent from its expected evidence, [`estimate_states_with_evidence`]):
+/// policy values, precision, policy posterior and action marginal.
+pub fn decide_from_posterior(
+    model: &GenerativeModel,
+    input: &StepInput<'_>,
+    posterior: Beliefs,
+    values_of: &mut dyn FnMut(&Beliefs, &[usize]) -> Vec<PolicyValue>,
+) -> Decision {
     let allowed = allowed_policies(model, input);
     let values = values_of(&posterior, &allowed);
     let g: Vec<f64> = values.iter().map(|v| v.g).collect();
@@ -76,17 +87,21 @@ pub fn decide_with_values(
     Decision { posterior, allowed, values, pi, precision, precision_trace, action_marginal }
 }
 
-/// Eq. 3a with the variant switches of MODEL.md §14.2.
-pub fn estimate_states(model: &GenerativeModel, input: &StepInput<'_>) -> Beliefs {
-    let sizes = model.factor_sizes();
+/// The log state priors of Eq. 3a (`(ln B_f[u]) · X_f(t−1)` or its variant, MODEL.md
+/// §14.2), with the previous posterior and last control; `None` at a trial's first step (or
+/// without a previous posterior), where the posterior is the prior `D` itself.
+fn log_state_priors<'a>(model: &GenerativeModel, input: &StepInput<'a>) -> Option<(Beliefs, &'a Beliefs, usize)> {
     let (previous, last) = match (input.previous, input.history.last()) {
         (Some(p), Some(&a)) if input.t > 0 => (p, a),
-        _ => return model.ln_priors().iter().map(|d| softmax(d)).collect(),
+        _ => return None,
     };
     let transitions = model.transitions();
-    let priors: Beliefs = (0..sizes.len())
-        .map(|f| {
-            let mut out = vec![0.0; sizes[f]];
+    let priors = model
+        .factor_sizes()
+        .iter()
+        .enumerate()
+        .map(|(f, &size)| {
+            let mut out = vec![0.0; size];
             match model.options().state_prior {
                 StatePrior::LnBTimesX => transitions[f].ln_prior(last, &previous[f], &mut out),
                 StatePrior::LnOfBx => {
@@ -97,6 +112,35 @@ pub fn estimate_states(model: &GenerativeModel, input: &StepInput<'_>) -> Belief
             out
         })
         .collect();
+    Some((priors, previous, last))
+}
+
+/// Eq. 3a with a given log evidence: `X_f = σ(prior_f + evidence[f])`, the prior as in
+/// [`estimate_states`] (and the posterior `D` itself at a trial's first step, where the
+/// reference ignores the observations). A fit's mean-field agent passes its expected log
+/// likelihood here (decision 0029).
+pub fn estimate_states_with_evidence(model: &GenerativeModel, input: &StepInput<'_>, evidence: &Beliefs) -> Beliefs {
+    let Some((priors, ..)) = log_state_priors(model, input) else {
+        return model.ln_priors().iter().map(|d| softmax(d)).collect();
+    };
+    priors
+        .into_iter()
+        .zip(evidence)
+        .map(|(mut v, e)| {
+            v.iter_mut().zip(e).for_each(|(vj, ej)| *vj += ej);
+            softmax_in_place(&mut v);
+            v
+        })
+        .collect()
+}
+
+/// Eq. 3a with the variant switches of MODEL.md §14.2.
+pub fn estimate_states(model: &GenerativeModel, input: &StepInput<'_>) -> Beliefs {
+    let sizes = model.factor_sizes();
+    let Some((priors, previous, last)) = log_state_priors(model, input) else {
+        return model.ln_priors().iter().map(|d| softmax(d)).collect();
+    };
+    let transitions = model.transitions();
     let predicted: Option<Beliefs> = match model.options().likelihood_conditioning {
         LikelihoodConditioning::TrueProcessStates => None,
         LikelihoodConditioning::PosteriorMeanField => Some(

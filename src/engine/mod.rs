@@ -20,8 +20,8 @@ pub(crate) mod transition;
 pub(crate) mod values;
 
 pub use decide::{
-    allowed_policies, decide, decide_with_values, estimate_states, log_likelihood_at, precision_iterations, Decision,
-    StepInput,
+    allowed_policies, decide, decide_from_posterior, decide_with_values, estimate_states,
+    estimate_states_with_evidence, log_likelihood_at, precision_iterations, Decision, StepInput,
 };
 pub use efe::{evaluate_policies, evaluate_policies_plain, Workspace};
 pub use likelihood::{risk_of, DenseLikelihood, Likelihood, Predicted};

@@ -48,11 +48,34 @@ pub struct FilterSettings {
     pub seed: u64,
     /// Lapse rate ε: a move is the model's with probability 1 − ε, uniform otherwise.
     pub lapse: f64,
+    /// How the agent's private draws are treated.
+    pub method: LikelihoodMethod,
+}
+
+/// How a likelihood treats the agent's private draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LikelihoodMethod {
+    /// The reference agent, its draws averaged by this particle filter (decision 0025).
+    #[default]
+    ParticleFilter,
+    /// The deterministic mean-field agent, its draws replaced by their distributions
+    /// (decision 0029, [`super::mean_field_likelihood`]); particles, islands and seed unused.
+    MeanField,
+}
+
+impl LikelihoodMethod {
+    /// The name `fit.json` and the command line use.
+    pub fn name(self) -> &'static str {
+        match self {
+            LikelihoodMethod::ParticleFilter => "particle-filter",
+            LikelihoodMethod::MeanField => "mean-field",
+        }
+    }
 }
 
 impl Default for FilterSettings {
     fn default() -> Self {
-        Self { particles: 64, islands: 8, seed: 1, lapse: 0.01 }
+        Self { particles: 64, islands: 8, seed: 1, lapse: 0.01, method: LikelihoodMethod::ParticleFilter }
     }
 }
 
@@ -139,6 +162,9 @@ pub fn session_likelihood_sharing(
     settings: &FilterSettings,
     tables: &Arc<TableMemos>,
 ) -> Result<SessionLikelihood, SimError> {
+    if settings.method == LikelihoodMethod::MeanField {
+        return super::mean_field_likelihood(exp, record, settings.lapse, tables);
+    }
     let islands = settings.islands.max(2);
     let per_island = (settings.particles / islands).max(1);
     let moves = Arc::new(record.moves());
@@ -213,6 +239,11 @@ fn log_std_error(z: &[f64]) -> f64 {
     (var / b).sqrt() / mean
 }
 
+/// The policy posterior's mass on the authors' "long" plans (MODEL.md §6.1).
+pub(super) fn p_long(classes: &[PlanClass], d: &crate::engine::Decision) -> f64 {
+    d.allowed.iter().zip(&d.pi).filter(|(&k, _)| classes.get(k) == Some(&PlanClass::Long)).map(|(_, p)| p).sum()
+}
+
 fn run_island(
     exp: &Experiment,
     record: &SeatRecord,
@@ -266,14 +297,7 @@ impl Island<'_> {
                 let Some(chance) = particle.draws().last().filter(|c| c.key == action.key) else { continue };
                 let mut belief = [0.0; 4];
                 belief.iter_mut().zip(&record.decision.posterior[factor::CONTEXT]).for_each(|(b, v)| *b = *v);
-                let d = &record.decision;
-                let p_long: f64 = d
-                    .allowed
-                    .iter()
-                    .zip(&d.pi)
-                    .filter(|(&k, _)| self.classes.get(k) == Some(&PlanClass::Long))
-                    .map(|(_, p)| p)
-                    .sum();
+                let p_long = p_long(&self.classes, &record.decision);
                 let cell = Cell::from_index(record.state[factor::OWN]);
                 at = Some((action.key, cell, action.r#move));
                 scored.push((chance, belief, p_long));

@@ -59,28 +59,56 @@ impl ForcedDraws {
         first_index_below_cumsum(p, r).or_else(|| p.iter().rposition(|&v| v > 0.0)).unwrap_or(0)
     }
 
-    /// The joint action with own component `own`: drawn from the action marginal restricted
-    /// to it; where the model gives `own` no mass (the person did what the agent would not),
-    /// the predicted partner component is drawn from the marginal's partner part, or waits.
+    /// The joint action with own component `own`: its partner component drawn from
+    /// [`partner_given_own`].
     fn joint_with_own(&mut self, p: &[f64], own: Move, mass: f64) -> usize {
         let with = |other: usize| JointAction { own, other: Move::ALL[other] }.index();
-        let restricted: Vec<f64> = if mass > 0.0 {
-            (0..N_MOVES).map(|o| p.get(with(o)).copied().unwrap_or(0.0) / mass).collect()
-        } else {
-            let mut partner = [0.0; N_MOVES];
-            for (u, &pu) in p.iter().enumerate() {
-                if let Some(j) = JointAction::from_index(u) {
-                    partner[j.other.index()] += pu;
-                }
-            }
-            let total: f64 = partner.iter().sum();
-            if total <= 0.0 {
-                return JointAction { own, other: Move::Wait }.index();
-            }
-            partner.iter().map(|v| v / total).collect()
-        };
-        with(self.categorical(&restricted))
+        match partner_given_own(p, own, mass) {
+            Some(partner) => with(self.categorical(&partner)),
+            None => JointAction { own, other: Move::Wait }.index(),
+        }
     }
+}
+
+/// The partner component of a joint action whose own component is `own` (`mass` its
+/// probability under the action marginal `p`): the marginal restricted to `own`; where the
+/// model gives `own` no mass (the person did what the agent would not), the marginal's
+/// partner part; `None` (the partner waits) when that is empty too.
+pub fn partner_given_own(p: &[f64], own: Move, mass: f64) -> Option<[f64; N_MOVES]> {
+    let with = |other: usize| JointAction { own, other: Move::ALL[other] }.index();
+    let mut partner = [0.0; N_MOVES];
+    if mass > 0.0 {
+        for (o, v) in partner.iter_mut().enumerate() {
+            *v = p.get(with(o)).copied().unwrap_or(0.0) / mass;
+        }
+        return Some(partner);
+    }
+    for (u, &pu) in p.iter().enumerate() {
+        if let Some(j) = JointAction::from_index(u) {
+            partner[j.other.index()] += pu;
+        }
+    }
+    let total: f64 = partner.iter().sum();
+    if total <= 0.0 {
+        return None;
+    }
+    partner.iter_mut().for_each(|v| *v /= total);
+    Some(partner)
+}
+
+/// The model's probability of the recorded own move `own` under the action marginal `p`,
+/// with the mass the marginal lacks given to `default` (the all-wait action; all of it when
+/// no policy is allowed, MODEL.md §7.2(d)).
+pub fn model_move_probability(p: &[f64], own: Move, default: usize) -> f64 {
+    let mass = own_move_probability(p, own);
+    let missing = (1.0 - p.iter().sum::<f64>()).max(0.0);
+    let default_is_own = JointAction::from_index(default).is_some_and(|j| j.own == own);
+    (mass + if default_is_own { missing } else { 0.0 }).clamp(0.0, 1.0)
+}
+
+/// `(1 − ε)·p + ε/5`: a move is the model's with probability `1 − ε`, uniform otherwise.
+pub fn with_lapse(model: f64, lapse: f64) -> f64 {
+    (1.0 - lapse) * model + lapse / N_MOVES as f64
 }
 
 /// The model's probability of own move `own` under the action marginal `p`.
@@ -114,14 +142,10 @@ impl DrawSource for ForcedDraws {
             let r: f64 = self.rng.random();
             return Ok(first_index_below_cumsum(p, r).unwrap_or(default));
         };
-        // The mass the marginal lacks goes to `default` (all of it when no policy is allowed,
-        // MODEL.md §7.2(d)).
         let mass = own_move_probability(p, own);
-        let missing = (1.0 - p.iter().sum::<f64>()).max(0.0);
         let default_is_own = JointAction::from_index(default).is_some_and(|j| j.own == own);
-        let model = (mass + if default_is_own { missing } else { 0.0 }).clamp(0.0, 1.0);
-        let with_lapse = (1.0 - self.lapse) * model + self.lapse / N_MOVES as f64;
-        self.last = Some(MoveChance { key, model, with_lapse });
+        let model = model_move_probability(p, own, default);
+        self.last = Some(MoveChance { key, model, with_lapse: with_lapse(model, self.lapse) });
         if default_is_own && mass <= 0.0 {
             return Ok(default);
         }

@@ -6,6 +6,9 @@
 //! - [`record`]: what the seat saw and did ([`SeatRecord`]); the bag layer decodes it.
 //! - [`forced_draws`]: a particle's draws, the own move forced to the recorded one.
 //! - [`filter`]: the per-move likelihood by a particle filter over the agent's private draws.
+//! - [`mean_field`], [`mean_field_session`]: the deterministic alternative, the mean-field
+//!   agent whose private draws are replaced by their distributions (decision 0029);
+//!   [`mean_field_seat`]: that agent as a simulated participant.
 //! - [`params`]: the parameters a fit estimates, their scales and ranges.
 //! - [`simulated`]: a seat's record of a simulated session (recovery studies, benchmarks).
 //! - [`recovery`]: simulated participants fitted, and how well the truth comes back.
@@ -22,6 +25,9 @@ pub mod estimate;
 pub mod filter;
 pub mod forced_draws;
 pub mod laplace;
+pub mod mean_field;
+pub mod mean_field_seat;
+pub mod mean_field_session;
 pub mod params;
 pub mod record;
 pub mod recovery;
@@ -31,9 +37,12 @@ pub use baseline::{fit_baseline, BaselineFit};
 pub use compare::{compare, winner, ModelScore, MODELS};
 pub use estimate::{fit, Fit, FitSpec, IntervalMethod, ParamEstimate};
 pub use filter::{
-    session_likelihood, session_likelihood_sharing, table_memos, FilterSettings, MoveScore, SessionLikelihood,
+    session_likelihood, session_likelihood_sharing, table_memos, FilterSettings, LikelihoodMethod, MoveScore,
+    SessionLikelihood,
 };
+pub use mean_field_seat::{simulated_mean_field_record, simulated_mean_field_session};
+pub use mean_field_session::mean_field_likelihood;
 pub use params::{FitParam, Scale};
 pub use record::{RecordedTrial, SeatRecord};
-pub use recovery::{recover, stats, truth_range, RecoveryRow, RecoveryStats};
+pub use recovery::{recover, stats, truth_range, Cohort, RecoveryRow, RecoveryStats};
 pub use simulated::simulated_record;

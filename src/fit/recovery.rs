@@ -8,6 +8,8 @@
 //! seed `seed + j`.
 
 use super::estimate::{fit, FitSpec};
+use super::filter::LikelihoodMethod;
+use super::mean_field_seat::simulated_mean_field_record;
 use super::params::FitParam;
 use super::simulated::simulated_record;
 use crate::dyad::Experiment;
@@ -86,19 +88,32 @@ pub fn truths(seed: u64, j: usize, ranges: &[(FitParam, (f64, f64))]) -> Vec<f64
         .collect()
 }
 
-/// Simulates and fits `participants` participants in `seat` of `exp`; `done` is called after
+/// Who the simulated participants are.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cohort {
+    /// How many.
+    pub participants: usize,
+    /// The seed of their true values and sessions (see the module's draws).
+    pub seed: u64,
+    /// The agent that plays them: the reference agent (`ParticleFilter`) or the mean-field
+    /// agent (`MeanField`, decision 0029). The model a likelihood fits is the one that tests
+    /// it; the other one tests it under misspecification.
+    pub agent: LikelihoodMethod,
+}
+
+/// Simulates and fits the `cohort`'s participants in `seat` of `exp`; `done` is called after
 /// each.
 pub fn recover(
     exp: &Experiment,
     seat: Seat,
     ranges: &[(FitParam, (f64, f64))],
-    participants: usize,
-    seed: u64,
+    cohort: &Cohort,
     spec: &FitSpec,
     mut done: impl FnMut(usize),
 ) -> Result<Vec<RecoveryRow>, SimError> {
-    let mut rows = Vec::with_capacity(participants * ranges.len());
-    for j in 1..=participants {
+    let seed = cohort.seed;
+    let mut rows = Vec::with_capacity(cohort.participants * ranges.len());
+    for j in 1..=cohort.participants {
         let truth = truths(seed, j, ranges);
         let mut simulated = exp.clone();
         simulated.seed = seed.wrapping_add(j as u64);
@@ -107,7 +122,10 @@ pub fn recover(
             p.set(&mut simulated, seat, &mut settings, x);
         }
         // The simulated agent has no lapse: it is the model. The fit starts from `exp`.
-        let record = simulated_record(&simulated, 1, seat)?;
+        let record = match cohort.agent {
+            LikelihoodMethod::ParticleFilter => simulated_record(&simulated, 1, seat)?,
+            LikelihoodMethod::MeanField => simulated_mean_field_record(&simulated, 1, seat)?,
+        };
         let mut fitted_exp = exp.clone();
         fitted_exp.seed = simulated.seed;
         let fitted = fit(&fitted_exp, &record, spec)?;

@@ -2,7 +2,7 @@
 //! and how the likelihood was estimated) and `moves.csv` (one row per scored move).
 
 use crate::dyad::Experiment;
-use crate::fit::{FilterSettings, Fit, FitParam, MoveScore};
+use crate::fit::{FilterSettings, Fit, FitParam, LikelihoodMethod, MoveScore};
 use crate::maze::{Context, Seat};
 use serde_json::{json, Map, Value};
 
@@ -64,7 +64,15 @@ pub fn fit_json(fit: &Fit, c: &FitContext<'_>) -> Value {
         "model": {
             "experiment": c.exp.name,
             "variant": c.exp.variant,
-            "likelihood": "particle filter over the agent's private draws, own move forced (decision 0025)",
+            "likelihood": match c.settings.method {
+                LikelihoodMethod::ParticleFilter => {
+                    "particle filter over the agent's private draws, own move forced (decision 0025)"
+                }
+                LikelihoodMethod::MeanField => {
+                    "mean-field agent: private draws replaced by their distributions, goal and reset branches (decision 0029)"
+                }
+            },
+            "likelihood_method": c.settings.method.name(),
             "particles": c.settings.particles,
             "islands": c.settings.islands,
             "seed": c.settings.seed,
