@@ -341,7 +341,8 @@ fn a_bags_seat_record_is_what_the_seat_lived() {
 
 /// `fit-compare` as a user runs it on two participants: one simulated with the reference model
 /// and one with the no-epistemic control (`efe: risk_only`); BIC picks the model each was
-/// simulated with, and the model without interactive inference and the distance baseline lose.
+/// simulated with, and the model without interactive inference, the distance baseline and (for
+/// the reference leader) the mean-field agent lose.
 #[test]
 fn model_comparison_picks_the_model_each_participant_was_simulated_with() {
     let dir = std::env::temp_dir().join(format!("ii-fit-compare-{}", std::process::id()));
@@ -359,7 +360,7 @@ fn model_comparison_picks_the_model_each_participant_was_simulated_with() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(dir.join("out/comparison.csv")).unwrap();
     let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 8, "{csv}");
+    assert_eq!(rows.len(), 10, "{csv}");
     for (bag, simulated) in [("reference/bag", "reference"), ("risk_only/bag", "risk_only")] {
         let mine: Vec<&Vec<&str>> = rows.iter().filter(|r| r[0].ends_with(bag)).collect();
         let best: Vec<&str> = mine.iter().filter(|r| r[10] == "true").map(|r| r[1]).collect();
@@ -368,6 +369,11 @@ fn model_comparison_picks_the_model_each_participant_was_simulated_with() {
         assert!(bic("no_interactive_inference") > bic(simulated) + 10.0, "{csv}");
         assert!(bic("distance_baseline") > bic(simulated) + 10.0, "{csv}");
     }
+    // The reference leader's moves are far less likely under the mean-field agent (decision
+    // 0029: it is certain of its partner's goal sooner).
+    let reference: Vec<&Vec<&str>> = rows.iter().filter(|r| r[0].ends_with("reference/bag")).collect();
+    let bic = |model: &str| reference.iter().find(|r| r[1] == model).unwrap()[7].parse::<f64>().unwrap();
+    assert!(bic("mean_field") > bic("reference") + 10.0, "{csv}");
     let md = std::fs::read_to_string(dir.join("out/comparison.md")).unwrap();
     assert!(md.contains("| winner (BIC) |"), "{md}");
     let _ = std::fs::remove_dir_all(&dir);

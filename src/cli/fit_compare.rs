@@ -1,5 +1,5 @@
 use anyhow::Context as _;
-use interactive_inference::fit::{compare, winner, FitSpec, ModelScore};
+use interactive_inference::fit::{compare, winner, FitSpec, ModelScore, MODELS};
 use interactive_inference::maze::Seat;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -51,7 +51,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let spec = FitSpec { params, grid_points: grid, settings };
     let mut csv =
         String::from("bag,model,k,n_moves,log_likelihood,log_likelihood_se,aic,bic,estimates,best_aic,best_bic\n");
-    let mut table = String::from("| bag | moves | reference | risk_only | no_interactive_inference | distance_baseline | winner (BIC) | winner (AIC) |\n|---|---|---|---|---|---|---|---|\n");
+    let mut table = format!(
+        "| bag | moves | {} | winner (BIC) | winner (AIC) |\n|---|---|{}---|---|\n",
+        MODELS.join(" | "),
+        "---|".repeat(MODELS.len())
+    );
     for bag in &a.bags {
         let (exp, record) = super::fit::read_record(std::slice::from_ref(bag), a.seat)?;
         let scores = compare(&exp, &record, &spec).with_context(|| format!("fitting {}", bag.display()))?;
@@ -60,7 +64,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         for s in &scores {
             csv_row(&mut csv, &name, s, (by_aic == Some(s.model), by_bic == Some(s.model)));
         }
-        let bics: Vec<String> = scores.iter().map(|s| format!("{:.1}", s.bic)).collect();
+        let bics: Vec<String> = MODELS
+            .iter()
+            .map(|m| scores.iter().find(|s| s.model == *m).map_or("-".into(), |s| format!("{:.1}", s.bic)))
+            .collect();
         let n = scores.first().map_or(0, |s| s.n_moves);
         let _ = writeln!(
             table,
