@@ -11,7 +11,7 @@ use interactive_inference::fit::{
     fit, mean_field_likelihood, session_likelihood, simulated_mean_field_record, simulated_mean_field_session,
     table_memos, FilterSettings, FitParam, FitSpec, LikelihoodMethod,
 };
-use interactive_inference::maze::{build_agent_model, paper_plans, AgentBuild, Goal, Maze, ModelVariant, Role, Seat};
+use interactive_inference::maze::{build_agent_model, Goal, Seat};
 use interactive_inference::protocol::{AgentReply, AgentSeat, SeatInput};
 use std::process::Command;
 
@@ -29,20 +29,10 @@ const MEAN_FIELD: FilterSettings =
 /// reference's own log likelihood at the process states: the same bits.
 #[test]
 fn estimating_states_with_the_references_evidence_gives_the_references_posterior() {
-    let maze = Maze::paper();
+    let exp = experiment("sim2_leader_red.yaml", 64.0, 1);
     let b = [0.0, 0.0, 0.5, 0.5];
-    let build = AgentBuild {
-        seat: Seat::White,
-        role: Role::Leader,
-        goal: Goal::Red,
-        build_belief: &b,
-        prior_belief: &b,
-        own_start: maze.grid.cell(19).unwrap(),
-        other_start: maze.grid.cell(3).unwrap(),
-        precision: interactive_inference::engine::PrecisionParams::reference(64.0),
-        plans: &paper_plans(),
-    };
-    let model = build_agent_model(&maze, &build, &ModelVariant::default()).unwrap().model;
+    let build = exp.agent_build(Seat::White, Goal::Red, &b, &b);
+    let model = build_agent_model(&exp.maze, &build, &exp.variant).unwrap().model;
     let previous: Beliefs = model.factor_sizes().iter().map(|&n| vec![1.0 / n as f64; n]).collect();
     let (state, observations) = ([17, 3, 4], [17, 5, 2, 1]);
     let history = [3];
