@@ -74,9 +74,11 @@ impl<'e> MeanFieldSeat<'e> {
         let p = own_move_probabilities(&model.model, &decision.action_marginal);
         // One uniform of the seat's stream (the draw source's plain uniform).
         let r = self.draws.reset_uniform(self.seat)?;
-        let own = first_index_below_cumsum(&p, r).or_else(|| p.iter().rposition(|&v| v > 0.0)).unwrap_or(4);
-        self.log_probability += p[own].ln();
-        let own = Move::ALL[own];
+        // As the reference's categorical draw; with no mass anywhere (never: the default
+        // action takes what the marginal lacks) the agent waits.
+        let drawn = first_index_below_cumsum(&p, r).or_else(|| p.iter().rposition(|&v| v > 0.0));
+        let own = drawn.map_or(Move::Wait, |i| Move::ALL[i]);
+        self.log_probability += p[own.index()].ln();
         runtime.commit(model, t, self.exp.horizon(), &decision, own);
         Ok(SeatAction { seat: self.seat, key: state.key, r#move: own, predicted_other: None })
     }
