@@ -53,6 +53,16 @@ pub enum SimError {
     /// A forced draw source (trace replay) ran out or is inconsistent.
     #[error("draw source: {0}")]
     Draw(String),
+    /// A setting the computation asked for does not support.
+    #[error("{field} = {value}: {why}")]
+    Unsupported {
+        /// The setting, as a config or the command line names it.
+        field: &'static str,
+        /// Its value.
+        value: String,
+        /// What is supported instead.
+        why: &'static str,
+    },
 }
 
 /// Figures could not be drawn.

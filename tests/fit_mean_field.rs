@@ -143,8 +143,8 @@ fn the_simulated_participants_partner_is_the_reference_agent() {
     }
 }
 
-/// `fit --likelihood mean-field` on a simulated bag: fit.json names the method, the error is 0
-/// and a wrong method is refused with the argument named.
+/// `fit --likelihood mean-field` on a simulated bag: fit.json names the method, the error is 0;
+/// a wrong method and an unsupported variant are refused with the argument named.
 #[test]
 fn the_fit_command_takes_the_mean_field_likelihood() {
     let dir = std::env::temp_dir().join(format!("ii-fit-mf-{}", std::process::id()));
@@ -165,6 +165,25 @@ fn the_fit_command_takes_the_mean_field_likelihood() {
     let bad = run("exact");
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--likelihood"), "{}", String::from_utf8_lossy(&bad.stderr));
+    // A conditioning the mean-field agent does not support is refused, named with its value.
+    let o = bin()
+        .arg("fit")
+        .arg(dir.join("bag"))
+        .args([
+            "--seat",
+            "white",
+            "--likelihood",
+            "mean-field",
+            "--variant",
+            "likelihood_conditioning=posterior_mean_field",
+        ])
+        .arg("--out")
+        .arg(dir.join("refused"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("likelihood_conditioning = posterior_mean_field"), "{err}");
+    assert!(!dir.join("refused").exists(), "nothing written for a refused fit");
     assert!(run("mean-field").status.success());
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("fit").join("fit.json")).unwrap()).unwrap();

@@ -101,7 +101,11 @@ pub fn simulated_mean_field_record(exp: &Experiment, run: u32, seat: Seat) -> Re
 /// likelihood of the record with no lapse.
 pub fn simulated_mean_field_session(exp: &Experiment, run: u32, seat: Seat) -> Result<(SeatRecord, f64), SimError> {
     if exp.seats().len() != 2 {
-        return Err(SimError::Draw(format!("the mean-field agent plays two seats, not {}", exp.seats().len())));
+        return Err(SimError::Unsupported {
+            field: "agents",
+            value: exp.seats().len().to_string(),
+            why: "the mean-field agent plays two-seat experiments only",
+        });
     }
     let (mut world, mut state) = WorldMachine::new(exp, (run, run), SeededDraws::new(exp.seed, Stream::World))?;
     let other = seat.other();

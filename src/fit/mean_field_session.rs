@@ -90,10 +90,16 @@ pub fn mean_field_likelihood(
     lapse: f64,
     tables: &Arc<TableMemos>,
 ) -> Result<SessionLikelihood, SimError> {
-    if exp.variant.likelihood_conditioning != crate::engine::LikelihoodConditioning::TrueProcessStates {
-        return Err(SimError::Draw(
-            "variant likelihood_conditioning: the mean-field likelihood supports true_process_states only".into(),
-        ));
+    let conditioning = exp.variant.likelihood_conditioning;
+    if conditioning != crate::engine::LikelihoodConditioning::TrueProcessStates {
+        return Err(SimError::Unsupported {
+            field: "variant likelihood_conditioning",
+            value: serde_json::to_value(conditioning)
+                .ok()
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_else(|| format!("{conditioning:?}")),
+            why: "the mean-field likelihood supports true_process_states only (decision 0029)",
+        });
     }
     let mut shared = Shared {
         exp,
