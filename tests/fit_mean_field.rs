@@ -192,3 +192,19 @@ fn the_fit_command_takes_the_mean_field_likelihood() {
     assert!(v["params"]["alpha"]["estimate"].as_f64().unwrap() > 0.0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A record that lacks what the agent needs (the partner's move, its observed cell) is an error
+/// naming the step, never a panic or a silent default.
+#[test]
+fn a_record_missing_a_move_or_a_cell_is_refused_with_the_step_named() {
+    let exp = experiment("sim2_leader_red.yaml", 64.0, 2);
+    let record = interactive_inference::fit::simulated_record(&exp, 1, Seat::White).unwrap();
+    let mut no_move = record.clone();
+    no_move.trials[0].states[1].last_moves.clear();
+    let mut no_cell = record.clone();
+    no_cell.trials[1].states[2].observed.truncate(1);
+    for (broken, says) in [(no_move, "run 1 trial 1 step 2"), (no_cell, "run 1 trial 2 step 3")] {
+        let err = mean_field_likelihood(&exp, &broken, 0.01, &table_memos()).unwrap_err().to_string();
+        assert!(err.contains(says), "{err}");
+    }
+}
