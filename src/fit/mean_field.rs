@@ -25,40 +25,8 @@ use crate::engine::{decide_from_posterior, estimate_states_with_evidence, Belief
 use crate::engine::{GenerativeModel, StepInput};
 use crate::error::SimError;
 use crate::maze::model::{factor, modality};
-use crate::maze::{AgentModel, Cell, JointAction, Move, Seat};
-use crate::protocol::StepState;
-
-/// What the world showed the seat at a step after the first.
-#[derive(Debug, Clone, Copy)]
-pub struct StepView {
-    /// The seat's own cell.
-    pub own_cell: Cell,
-    /// Its own-position observation.
-    pub own_observation: Cell,
-    /// The partner's move at the previous step.
-    pub partner_move: Move,
-    /// The partner's own-position observation, which the exchange hands over (§8).
-    pub partner_observation: Cell,
-}
-
-impl StepView {
-    /// What the world's state `state` (after step 1) shows `seat`.
-    pub fn of(state: &StepState, seat: Seat) -> Result<Self, SimError> {
-        let (me, partner) = (seat.index(), seat.other().index());
-        let cell = |v: &[Cell], i: usize| {
-            v.get(i).copied().ok_or_else(|| SimError::Draw(format!("{}: no cell of seat {i}", state.key)))
-        };
-        let partner_move = state.last_moves.get(partner).copied().flatten().ok_or_else(|| {
-            SimError::Draw(format!("{}: no move of {} at the previous step", state.key, seat.other()))
-        })?;
-        Ok(StepView {
-            own_cell: cell(&state.cells, me)?,
-            own_observation: cell(&state.observed, me)?,
-            partner_move,
-            partner_observation: cell(&state.observed, partner)?,
-        })
-    }
-}
+use crate::maze::{AgentModel, Cell, JointAction, Move};
+use crate::protocol::StepView;
 
 /// What the agent expects after an exchange.
 #[derive(Debug, Clone)]
@@ -131,14 +99,6 @@ impl MeanFieldRuntime {
         Ok(())
     }
 
-    fn state(&self, own: usize, context: usize, other: usize) -> [usize; 3] {
-        let mut s = [0; 3];
-        s[factor::OWN] = own;
-        s[factor::CONTEXT] = context;
-        s[factor::OTHER] = other;
-        s
-    }
-
     /// The distribution of (o3, o4) from the private position and, per value, the exchange's
     /// resample distribution and the expected log likelihood of every factor's states;
     /// returned as their mixture (the expected log likelihood is linear in the weights).
@@ -147,7 +107,7 @@ impl MeanFieldRuntime {
         let n = self.other.len();
         let (cue, outcome) = (&a[modality::CUE], &a[modality::OUTCOME]);
         let (n3, n4) = (cue.n_outcomes(), outcome.n_outcomes());
-        let at = |j: usize| self.state(self.own, self.context, j);
+        let at = |j: usize| state_of(self.own, self.context, j);
         let mut p34 = vec![0.0; n3 * n4];
         for (k, &w) in self.other.iter().enumerate().filter(|(_, &w)| w > 0.0) {
             for o3 in 0..n3 {
@@ -191,7 +151,7 @@ impl MeanFieldRuntime {
         let over_partner = |own: usize, context: usize| -> f64 {
             let mut total = 0.0;
             for (k, &w) in other.iter().enumerate().filter(|(_, &w)| w > 0.0) {
-                total += w * crate::engine::log_likelihood_at(model, observations, &self.state(own, context, k));
+                total += w * crate::engine::log_likelihood_at(model, observations, &state_of(own, context, k));
             }
             total
         };
@@ -204,7 +164,7 @@ impl MeanFieldRuntime {
             *v = over_partner(self.own, c);
         }
         for (j, v) in evidence[factor::OTHER].iter_mut().enumerate() {
-            *v = crate::engine::log_likelihood_at(model, observations, &self.state(self.own, self.context, j));
+            *v = crate::engine::log_likelihood_at(model, observations, &state_of(self.own, self.context, j));
         }
         evidence
     }
@@ -222,10 +182,7 @@ impl MeanFieldRuntime {
             other: self.other.clone(),
             evidence: Vec::new(),
         });
-        let mut state = [0; 3];
-        state[factor::OWN] = self.own;
-        state[factor::CONTEXT] = self.context;
-        state[factor::OTHER] = argmax(&observed.other);
+        let state = state_of(self.own, self.context, argmax(&observed.other));
         let input = StepInput {
             t,
             observations: &observed.observations,
@@ -248,6 +205,15 @@ impl MeanFieldRuntime {
         self.history.push(JointAction { own, other: Move::Wait }.index());
         self.posterior = Some(decision.posterior.clone());
     }
+}
+
+/// The process state with these own position, context and partner position.
+fn state_of(own: usize, context: usize, other: usize) -> [usize; 3] {
+    let mut s = [0; 3];
+    s[factor::OWN] = own;
+    s[factor::CONTEXT] = context;
+    s[factor::OTHER] = other;
+    s
 }
 
 /// The model's probability of each own move (in [`Move::ALL`] order) under the action

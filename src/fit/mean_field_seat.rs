@@ -8,7 +8,7 @@
 //! session's draws (a follower's goal, the failure reset) and one uniform per move, the first
 //! own move (in `Move::ALL` order) whose cumulative probability exceeds it.
 
-use super::mean_field::{own_move_probabilities, MeanFieldRuntime, StepView};
+use super::mean_field::{own_move_probabilities, MeanFieldRuntime};
 use super::record::{RecordedTrial, SeatRecord};
 use crate::dyad::{is_rebuild_trial, AgentSession, DrawSource, Experiment, SeededDraws, Stream};
 use crate::engine::numeric::first_index_below_cumsum;
@@ -16,7 +16,8 @@ use crate::engine::{evaluate_policies, Workspace};
 use crate::error::SimError;
 use crate::maze::{Move, Seat};
 use crate::protocol::{
-    AgentReply, AgentSeat, Origin, SeatAction, SeatInput, StepState, TrialEnd, TrialKey, WorldMachine, WorldOutput,
+    AgentReply, AgentSeat, Origin, SeatAction, SeatInput, StepState, StepView, TrialEnd, TrialKey, WorldMachine,
+    WorldOutput,
 };
 use std::collections::BTreeMap;
 

@@ -12,7 +12,7 @@
 
 use super::filter::{p_long, MoveScore, SessionLikelihood};
 use super::forced_draws::{model_move_probability, with_lapse};
-use super::mean_field::{most_likely_own, MeanFieldRuntime, StepView};
+use super::mean_field::{most_likely_own, MeanFieldRuntime};
 use super::record::{RecordedTrial, SeatRecord};
 use crate::analysis::plan_classes;
 use crate::dyad::ModelKey;
@@ -21,7 +21,7 @@ use crate::engine::Workspace;
 use crate::error::SimError;
 use crate::maze::model::factor;
 use crate::maze::{Context, Goal, PlanClass, Role, Seat};
-use crate::protocol::StepState;
+use crate::protocol::{StepState, StepView};
 use std::sync::Arc;
 
 /// At most this many branches are carried; lighter ones are dropped.

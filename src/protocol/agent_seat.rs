@@ -14,7 +14,7 @@ use crate::dyad::{AgentMemos, AgentTrial, Decider, DrawSource, Experiment, Memoi
 use crate::engine::Workspace;
 use crate::error::SimError;
 use crate::maze::model::factor;
-use crate::maze::{Goal, JointAction, Seat};
+use crate::maze::{Cell, Goal, JointAction, Move, Seat};
 use std::sync::Arc;
 
 /// What the agent did with an input, in order.
@@ -42,6 +42,39 @@ pub enum AgentReply {
         /// Its steps.
         steps: Vec<StepRecord>,
     },
+}
+
+/// What a world state after step 1 shows one seat: its own cell and observation, and what
+/// the exchange hands over from the partner (MODEL.md §8).
+#[derive(Debug, Clone, Copy)]
+pub struct StepView {
+    /// The seat's own cell.
+    pub own_cell: Cell,
+    /// Its own-position observation.
+    pub own_observation: Cell,
+    /// The partner's move at the previous step.
+    pub partner_move: Move,
+    /// The partner's own-position observation, which the exchange hands over (§8).
+    pub partner_observation: Cell,
+}
+
+impl StepView {
+    /// What the world's state `state` (after step 1) shows `seat`.
+    pub fn of(state: &StepState, seat: Seat) -> Result<Self, SimError> {
+        let (me, partner) = (seat.index(), seat.other().index());
+        let cell = |v: &[Cell], i: usize| {
+            v.get(i).copied().ok_or_else(|| SimError::Draw(format!("{}: no cell of seat {i}", state.key)))
+        };
+        let partner_move = state.last_moves.get(partner).copied().flatten().ok_or_else(|| {
+            SimError::Draw(format!("{}: no move of {} at the previous step", state.key, seat.other()))
+        })?;
+        Ok(StepView {
+            own_cell: cell(&state.cells, me)?,
+            own_observation: cell(&state.observed, me)?,
+            partner_move,
+            partner_observation: cell(&state.observed, partner)?,
+        })
+    }
 }
 
 /// The trial being played.
@@ -210,22 +243,11 @@ impl<'e, D: DrawSource> AgentSeat<'e, D> {
         let model = self.session.model()?;
         let t = state.key.step as usize - 1;
         if t > 0 {
-            let (me, partner) = (seat.index(), seat.other().index());
-            let cell = |v: &[crate::maze::Cell], i: usize| {
-                v.get(i).copied().ok_or_else(|| SimError::Draw(format!("{}: no cell of seat {i}", state.key)))
-            };
-            let partner_move = state.last_moves.get(partner).copied().flatten().ok_or_else(|| {
-                SimError::Draw(format!("{}: no move of {} at the previous step", state.key, seat.other()))
-            })?;
-            playing.runtime.observe(
-                model,
-                t - 1,
-                cell(&state.cells, me)?,
-                cell(&state.observed, me)?,
-                &mut self.draws,
-            )?;
-            let view = PartnerView { partner_move, partner_observation: cell(&state.observed, partner)? };
-            playing.runtime.exchange(model, t, view, &mut self.draws)?;
+            let view = StepView::of(state, seat)?;
+            playing.runtime.observe(model, t - 1, view.own_cell, view.own_observation, &mut self.draws)?;
+            let partner =
+                PartnerView { partner_move: view.partner_move, partner_observation: view.partner_observation };
+            playing.runtime.exchange(model, t, partner, &mut self.draws)?;
         }
         let mut memoised;
         let decider: &mut dyn Decider = match &self.memo {

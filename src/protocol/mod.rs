@@ -22,7 +22,7 @@ mod resume;
 mod seat_protocol;
 mod world_machine;
 
-pub use agent_seat::{AgentReply, AgentSeat};
+pub use agent_seat::{AgentReply, AgentSeat, StepView};
 pub use messages::{FailReason, Origin, SeatAction, StepKey, StepState, TrialEnd, TrialKey};
 pub use offline::{run_trials, run_trials_watched, Passed};
 pub use participant::{MoveRefusal, ParticipantSeat, Phase, SeatView};
