@@ -31,6 +31,27 @@ struct RankOne {
     first: Vec<Pair>,
     other: Vec<Pair>,
     goals: Vec<(usize, usize)>,
+    /// The rows of `h` that differ bit for bit, in order of first occurrence, and the one
+    /// each row of `h` equals (`h_row_of[i] <= i`): many cells share a salience, so 84 rows
+    /// hold 27 distinct ones in the paper's maze, and equal rows give equal dots.
+    h_distinct: Vec<f64>,
+    h_row_of: Vec<usize>,
+}
+
+/// The distinct rows of a row-major table with rows of length `n` and, per row, the index of
+/// the distinct row it equals bit for bit.
+fn distinct_rows(table: &[f64], n: usize) -> (Vec<f64>, Vec<usize>) {
+    let mut distinct: Vec<f64> = Vec::new();
+    let mut row_of = Vec::new();
+    for row in table.chunks_exact(n.max(1)) {
+        let same = |d: &[f64]| d.iter().zip(row).all(|(a, b)| a.to_bits() == b.to_bits());
+        let found = distinct.chunks_exact(n.max(1)).position(same);
+        row_of.push(found.unwrap_or_else(|| {
+            distinct.extend_from_slice(row);
+            distinct.len() / n.max(1) - 1
+        }));
+    }
+    (distinct, row_of)
 }
 
 impl JointGoalCue {
@@ -71,7 +92,8 @@ impl JointGoalCue {
         goals: Vec<(usize, usize)>,
     ) -> Self {
         if !self.uniform {
-            self.rank_one = Some(RankOne { main, first, other, goals });
+            let (h_distinct, h_row_of) = distinct_rows(&self.h, self.n);
+            self.rank_one = Some(RankOne { main, first, other, goals, h_distinct, h_row_of });
         }
         self
     }
@@ -162,7 +184,14 @@ impl Likelihood for JointGoalCue {
             }
             out[2] = x[0] * r1.other[0][0];
             out[3] = x[0] * r1.other[0][1];
-            dot_rows(&self.h, &x[..n], &mut out[4..4 + self.n_ctx * n]);
+            // The dots of the distinct rows first, then spread from the last row down: row i
+            // only reads slot h_row_of[i] <= i, which no later (smaller) i has overwritten.
+            let yh = &mut out[4..4 + self.n_ctx * n];
+            let n_distinct = r1.h_distinct.len() / n.max(1);
+            dot_rows(&r1.h_distinct, &x[..n], &mut yh[..n_distinct]);
+            for (i, &d) in r1.h_row_of.iter().enumerate().rev() {
+                yh[i] = yh[d];
+            }
         }
     }
     fn expected_terms(&self, x: &Predicted<'_>, ln_c: &[f64], q: &mut [f64]) -> (f64, f64) {
@@ -190,5 +219,36 @@ impl Likelihood for JointGoalCue {
         }
         q.iter_mut().for_each(|v| *v += base);
         (risk_of(q, ln_c), ambiguity)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cue_summary_of_shared_rows_is_each_rows_own_dot_bit_for_bit() {
+        // Two contexts over five cells; rows of equal salience repeat, as in the maze.
+        let (n, n_ctx) = (5, 2);
+        let levels = [0.9, 0.3, 0.9, 0.6, 0.3];
+        let kappa: Vec<Vec<Vec<f64>>> = (0..n_ctx)
+            .map(|c| (0..n).map(|s| (0..n).map(|o| levels[s] * levels[(o + c) % n]).collect()).collect())
+            .collect();
+        let pair = |v: f64| -> Pair { [v, 1.0 - v] };
+        let pairs: Vec<Pair> = levels.iter().map(|&v| pair(v)).collect();
+        let cue = JointGoalCue::new(&kappa, false).with_rank_one(
+            pairs.clone(),
+            pairs.clone(),
+            pairs,
+            vec![(0, 0), (1, 1)],
+        );
+        let distinct = cue.rank_one.as_ref().map_or(0, |r1| r1.h_distinct.len() / n);
+        assert!(distinct < n_ctx * n, "the test needs repeated rows ({distinct} distinct)");
+        let x = [0.31, 1e-7, 0.2, 0.4899999, 0.0000001];
+        let mut out = vec![f64::NAN; cue.summary_len(OTHER)];
+        cue.summarise(OTHER, &x, &mut out);
+        for (i, row) in cue.h.chunks_exact(n).enumerate() {
+            assert_eq!(out[4 + i].to_bits(), dot(row, &x).to_bits(), "row {i}");
+        }
     }
 }
