@@ -236,12 +236,8 @@ mod tests {
             .collect();
         let pair = |v: f64| -> Pair { [v, 1.0 - v] };
         let pairs: Vec<Pair> = levels.iter().map(|&v| pair(v)).collect();
-        let cue = JointGoalCue::new(&kappa, false).with_rank_one(
-            pairs.clone(),
-            pairs.clone(),
-            pairs,
-            vec![(0, 0), (1, 1)],
-        );
+        let cue =
+            JointGoalCue::new(&kappa, false).with_rank_one(pairs.clone(), pairs.clone(), pairs, vec![(0, 0), (1, 1)]);
         let distinct = cue.rank_one.as_ref().map_or(0, |r1| r1.h_distinct.len() / n);
         assert!(distinct < n_ctx * n, "the test needs repeated rows ({distinct} distinct)");
         let x = [0.31, 1e-7, 0.2, 0.4899999, 0.0000001];
