@@ -65,7 +65,9 @@ type BranchKey = (Option<ModelKey>, Vec<u64>);
 struct Branch {
     session: AgentSession,
     weight: f64,
-    runtime: Option<MeanFieldRuntime>,
+    /// The trial's runtime and the key of its model (for the policy-value memo), from
+    /// [`Shared::begin`] to [`Shared::end`].
+    runtime: Option<(MeanFieldRuntime, ModelKey)>,
 }
 
 /// What the driver shares between branches.
@@ -158,7 +160,7 @@ impl Shared<'_> {
         let mut out = self.merge(out)?;
         let (own, other) = (exp.agent(seat).start, exp.agent(seat.other()).start);
         for b in &mut out {
-            b.runtime = Some(MeanFieldRuntime::new(b.session.model()?, own, other));
+            b.runtime = Some((MeanFieldRuntime::new(b.session.model()?, own, other), b.session.model_key()?));
         }
         Ok(out)
     }
@@ -176,14 +178,14 @@ impl Shared<'_> {
         let mut scored = Vec::with_capacity(branches.len());
         for b in branches.iter_mut() {
             let model = b.session.model()?;
-            let key = b.session.model_key()?;
-            let runtime = b.runtime.as_mut().ok_or_else(|| SimError::Draw(format!("{}: no trial begun", state.key)))?;
+            let (runtime, key) =
+                b.runtime.as_mut().ok_or_else(|| SimError::Draw(format!("{}: no trial begun", state.key)))?;
             if let Some(view) = &view {
                 runtime.observe_and_exchange(model, t, view)?;
             }
             let (tables, ws) = (self.tables, &mut self.ws);
             let decision = runtime.decide(model, t, &mut |posterior, allowed| {
-                tables.policy_values(&key, &model.model, (t, posterior, allowed), ws)
+                tables.policy_values(key, &model.model, (t, posterior, allowed), ws)
             });
             let p = &decision.action_marginal;
             let own = recorded.unwrap_or_else(|| most_likely_own(&model.model, p));
@@ -220,7 +222,7 @@ impl Shared<'_> {
         let threshold = exp.between_trials.reset_threshold.clamp(0.0, 1.0);
         let mut out = Vec::with_capacity(branches.len() * 2);
         for mut b in branches {
-            let last = b.runtime.take().and_then(|r| r.context_posterior().map(<[f64]>::to_vec));
+            let last = b.runtime.take().and_then(|(r, _)| r.context_posterior().map(<[f64]>::to_vec));
             if splits {
                 let mut reset =
                     Branch { session: b.session.duplicate(), weight: b.weight * (1.0 - threshold), runtime: None };
